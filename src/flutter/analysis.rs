@@ -1,9 +1,16 @@
-//! One stability analysis: follow every mode over the speeds with the chosen method, locate the
-//! crossings on the tracked branches, check them against a tracking-free criterion, and find
-//! divergence (§F2–§F5).
+//! One stability analysis: the stability core ([`super::core`]) on the state-space form of the
+//! method's airload (lag states for p-k and `ss`, the SQU companion for `p`) gives the
+//! crossings, their labels and the margin; p-k adds its own root locus; a tracking-free
+//! criterion checks the result; divergence comes from the exact pencil (§F2–§F5).
+//!
+//! p-k and the lag-state p method share every zero of the damping exactly: at `s = iω` the
+//! p-k equation with harmonic aero at `k = ω c_r/2U` is the lag-state characteristic equation
+//! (same rational `C`, §F3/§F4). So the crossings of `--method pk` are located on the lag-state
+//! branches, where the damping and its speed derivative are exact; p-k supplies the locus.
 
-use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PK, REAL_ROOT_FRACTION};
-use super::track::{follow_branches, refine_crossing, BranchSolver, Root};
+use super::core::{continue_branches, locate_crossings, Continuation, StabilityParams};
+use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PK};
+use super::track::{BranchSolver, Root};
 use super::{Flow, FlutterError, ModalModel};
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -18,6 +25,16 @@ pub enum Method {
     P,
     /// p method on the lag-state matrix of the unsteady model (§F4).
     Ss,
+}
+
+impl Method {
+    /// The airload the method solves: SQU for `p`, unsteady for `pk` and `ss`.
+    pub fn flow(self) -> Flow {
+        match self {
+            Method::P => Flow::Squ,
+            Method::Pk | Method::Ss => Flow::Unsteady,
+        }
+    }
 }
 
 /// Onset (damping goes from negative to positive with speed) or offset (back to negative).
@@ -43,6 +60,9 @@ pub struct Crossing {
     pub mode: String,
     /// Onset or offset.
     pub kind: CrossingKind,
+    /// True when this is no crossing but the first analysed speed, where the branch is already
+    /// unstable (the flutter speed is then at or below that speed).
+    pub unstable_at_start: bool,
 }
 
 impl Crossing {
@@ -55,6 +75,7 @@ impl Crossing {
             reduced_frequency: root.s.im * reference_chord_m / (2.0 * speed_m_s),
             mode: mode.to_owned(),
             kind: if onset { CrossingKind::Onset } else { CrossingKind::Offset },
+            unstable_at_start: false,
         }
     }
 }
@@ -87,14 +108,22 @@ pub struct Stability {
     pub locus: Vec<LocusPoint>,
     /// Things a user should know (lost modes, ambiguous tracking, disagreements).
     pub warnings: Vec<String>,
-    /// Whether any branch pairing was ambiguous or disagreed with the tracking-free check.
+    /// Whether a branch pairing stayed ambiguous at the smallest step, or the result disagreed
+    /// with the tracking-free check.
     pub tracking_ambiguous: bool,
+    /// The most unstable branch at the first analysed speed, when one is unstable there.
+    pub unstable_at_start: Option<Crossing>,
+    /// The margin: the least damping ratio `−Re s/|s|` of the oscillatory branches at the
+    /// requested speeds below the first instability (first onset or divergence), over the whole
+    /// range when there is none; `None` when unstable at the first speed. It is sampled at the
+    /// requested speeds, so compare values computed on the same speed grid.
+    pub subcritical_damping_ratio: Option<f64>,
 }
 
 impl Stability {
-    /// The first onset: the flutter point.
+    /// The flutter point: the first onset, or the first speed when a branch is unstable there.
     pub fn flutter(&self) -> Option<&Crossing> {
-        self.crossings.iter().find(|c| c.kind == CrossingKind::Onset)
+        self.unstable_at_start.as_ref().or_else(|| self.crossings.iter().find(|c| c.kind == CrossingKind::Onset))
     }
 }
 
@@ -103,65 +132,130 @@ pub const CROSSING_TOLERANCE_M_S: f64 = 1e-7;
 
 /// Follow every mode of `model` over `speeds` (ascending, > 0) with `method`.
 pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Stability, FlutterError> {
-    let flow = match method {
-        Method::P => Flow::Squ,
-        Method::Pk | Method::Ss => Flow::Unsteady,
-    };
-    if speeds.is_empty() || speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) || speeds.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(FlutterError::BadSpeeds);
-    }
-    let pk = PK { model };
+    check_speeds(speeds)?;
+    let flow = method.flow();
     let state_space = StateSpace::new(model, flow);
-    let solver: &dyn BranchSolver = if method == Method::Pk { &pk } else { &state_space };
-    let mut out = Stability { divergence_m_s: divergence_speed(model)?, ..Default::default() };
-    let branches = follow_branches(solver, speeds, structural_roots(model))?;
-    for (mode, branch) in branches.iter().enumerate() {
-        let label = &model.labels[mode];
-        if branch.ambiguous {
-            out.tracking_ambiguous = true;
-            out.warnings.push(format!("mode {label}: ambiguous MAC pairing along the branch; check the locus"));
-        }
-        if let Some(j) = branch.lost_at {
-            out.warnings.push(match method {
-                Method::Pk => format!(
-                    "mode {label} lost from {:.2} m/s on: its frequency is driven to zero and p-k carries no damping information there (§F3)",
-                    speeds[j]
-                ),
-                _ => format!("mode {label} lost from {:.2} m/s on: its roots turn real (non-oscillatory) and are not tracked further", speeds[j]),
-            });
-        }
-        for (j, root) in branch.roots.iter().enumerate() {
-            if let Some(r) = root {
-                out.locus.push(locus_point(speeds[j], label, r));
-            }
-        }
-        for j in 1..speeds.len() {
-            let (Some(lo), Some(hi)) = (&branch.roots[j - 1], &branch.roots[j]) else { continue };
-            if (lo.s.re < 0.0) == (hi.s.re < 0.0) {
-                continue;
-            }
-            let (u, root) = refine_crossing(solver, speeds[j - 1], lo, speeds[j], hi, CROSSING_TOLERANCE_M_S)?;
-            out.crossings.push(Crossing::at(u, &root, model.reference_chord_m, label, lo.s.re < 0.0));
-        }
+    let envelope = |u: f64| Ok(max_oscillatory_real(model, flow, &[u])?[0]);
+    let core = Core { labels: &model.labels, reference_chord_m: model.reference_chord_m, divergence_m_s: divergence_speed(model)? };
+    let mut out = core.assess(&state_space, structural_roots(model), speeds, envelope)?;
+    if method == Method::Pk {
+        core.use_pk_locus(&mut out, &PK { model }, structural_roots(model), speeds)?;
     }
-    out.crossings.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
-    tracking_free_check(speeds, &max_oscillatory_real(model, flow, speeds)?, flow, &mut out);
     Ok(out)
 }
 
-/// Index of the mode whose branch is the least stable at the last speed of `speeds`, following
-/// every branch from rest with the state-space p method (§F2/§F4, MAC tracking §F5). Ending the
-/// grid at a first flutter onset names the mode that goes unstable there; `None` when every
-/// branch was lost on the way.
-pub fn least_stable_branch(model: &ModalModel, flow: Flow, speeds: &[f64]) -> Result<Option<usize>, FlutterError> {
-    let solver = StateSpace::new(model, flow);
-    let branches = follow_branches(&solver, speeds, structural_roots(model))?;
-    Ok(branches
-        .iter()
-        .enumerate()
-        .filter_map(|(i, b)| b.roots.last().and_then(|r| r.as_ref()).map(|r| (i, r.s.re)))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(i, _)| i))
+/// Speeds must be positive, finite and strictly increasing.
+pub fn check_speeds(speeds: &[f64]) -> Result<(), FlutterError> {
+    if speeds.is_empty() || speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) || speeds.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(FlutterError::BadSpeeds);
+    }
+    Ok(())
+}
+
+const LOST: &str = " lost from ";
+
+/// What the stability core needs to know of a model besides its solver.
+pub struct Core<'a> {
+    /// Mode labels, one per branch.
+    pub labels: &'a [String],
+    /// Reference chord of the reduced frequency [m].
+    pub reference_chord_m: f64,
+    /// Divergence speed [m/s], if any.
+    pub divergence_m_s: Option<f64>,
+}
+
+impl Core<'_> {
+    /// The one stability assessment (§F5, [`super::core`]): branches from `starts` over
+    /// `speeds` by `solver`, every crossing, the start-of-range instability, the margin, and the
+    /// tracking-free check against `envelope(U)`, the largest real part of the oscillatory roots.
+    pub fn assess<S: BranchSolver + ?Sized>(
+        &self,
+        solver: &S,
+        starts: Vec<Root>,
+        speeds: &[f64],
+        envelope: impl Fn(f64) -> Result<f64, S::Error>,
+    ) -> Result<Stability, S::Error> {
+        let params = StabilityParams::default();
+        let mut continuation = continue_branches(solver, speeds, starts, &params)?;
+        let found = locate_crossings(solver, &mut continuation, speeds[0], &params)?;
+        let mut out = Stability { divergence_m_s: self.divergence_m_s, ..Default::default() };
+        out.crossings = found.iter().map(|c| Crossing::at(c.speed_m_s, &c.root, self.reference_chord_m, &self.labels[c.branch], c.onset)).collect();
+        for (label, ambiguous) in self.labels.iter().zip(&continuation.ambiguous) {
+            if *ambiguous {
+                out.tracking_ambiguous = true;
+                out.warnings.push(format!("mode {label}: MAC pairing stayed ambiguous down to the smallest speed step; check the locus"));
+            }
+        }
+        if continuation.budget_exhausted {
+            out.tracking_ambiguous = true;
+            out.warnings.push("mode tracking ran out of its step budget; some steps were accepted unchecked".into());
+        }
+        out.warnings.extend(self.lost_warnings(&continuation, speeds[0], "its roots turn real (non-oscillatory) and are not tracked further"));
+        out.locus = self.locus(&continuation);
+        out.unstable_at_start = self.unstable_at_start(&continuation);
+        out.subcritical_damping_ratio = self.subcritical_damping_ratio(&continuation, &out);
+        let checked: Vec<f64> = continuation.samples.iter().map(|s| s.speed_m_s).filter(|u| *u >= speeds[0]).collect();
+        let values = checked.iter().map(|&u| envelope(u)).collect::<Result<Vec<f64>, S::Error>>()?;
+        tracking_free_check(&checked, &values, &mut out);
+        Ok(out)
+    }
+
+    /// Replaces the locus and the lost-mode warnings of `out` by those of the p-k branches
+    /// followed by `pk` (the crossings stay the lag-state ones, which p-k shares exactly).
+    pub fn use_pk_locus<S: BranchSolver + ?Sized>(&self, out: &mut Stability, pk: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<(), S::Error> {
+        let branches = continue_branches(pk, speeds, starts, &StabilityParams::default())?;
+        out.locus = self.locus(&branches);
+        out.warnings.retain(|w| !w.contains(LOST));
+        out.warnings.extend(self.lost_warnings(&branches, speeds[0], "its frequency is driven to zero and p-k carries no damping information there (§F3)"));
+        Ok(())
+    }
+
+    fn lost_warnings<'c>(&'c self, continuation: &'c Continuation, from_m_s: f64, why: &'c str) -> impl Iterator<Item = String> + 'c {
+        self.labels.iter().zip(&continuation.lost_at).filter_map(move |(label, lost)| {
+            lost.map(|u| format!("mode {label}{LOST}{:.2} m/s on: {why}", u.max(from_m_s)))
+        })
+    }
+
+    fn locus(&self, continuation: &Continuation) -> Vec<LocusPoint> {
+        let mut locus = Vec::new();
+        for (b, label) in self.labels.iter().enumerate() {
+            for sample in continuation.samples.iter().filter(|s| s.requested) {
+                if let Some(r) = &sample.roots[b] {
+                    locus.push(locus_point(sample.speed_m_s, label, r));
+                }
+            }
+        }
+        locus
+    }
+
+    fn unstable_at_start(&self, continuation: &Continuation) -> Option<Crossing> {
+        let first = continuation.samples.iter().find(|s| s.requested)?;
+        let (b, root) = first
+            .roots
+            .iter()
+            .enumerate()
+            .filter_map(|(b, r)| r.as_ref().map(|r| (b, r)))
+            .filter(|(_, r)| r.s.re >= 0.0)
+            .max_by(|x, y| x.1.s.re.total_cmp(&y.1.s.re))?;
+        let mut c = Crossing::at(first.speed_m_s, root, self.reference_chord_m, &self.labels[b], true);
+        c.unstable_at_start = true;
+        Some(c)
+    }
+
+    fn subcritical_damping_ratio(&self, continuation: &Continuation, out: &Stability) -> Option<f64> {
+        if out.unstable_at_start.is_some() {
+            return None;
+        }
+        let onset = out.crossings.iter().find(|c| c.kind == CrossingKind::Onset).map(|c| c.speed_m_s);
+        let limit = onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min);
+        continuation
+            .samples
+            .iter()
+            .filter(|s| s.requested && s.speed_m_s < limit)
+            .flat_map(|s| s.roots.iter().flatten())
+            .map(|r| -r.s.re / r.s.norm())
+            .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
+    }
 }
 
 fn locus_point(speed_m_s: f64, label: &str, r: &Root) -> LocusPoint {
@@ -177,7 +271,7 @@ fn locus_point(speed_m_s: f64, label: &str, r: &Root) -> LocusPoint {
 
 /// Largest real part among the oscillatory roots of the state matrix at each speed (§F5).
 pub fn max_oscillatory_real(model: &ModalModel, flow: Flow, speeds: &[f64]) -> Result<Vec<f64>, FlutterError> {
-    let tol = REAL_ROOT_FRACTION * model.frequencies_rad_s.iter().cloned().fold(1.0, f64::max);
+    let tol = model.oscillatory_threshold_rad_s();
     speeds
         .iter()
         .map(|&u| {
@@ -190,29 +284,25 @@ pub fn max_oscillatory_real(model: &ModalModel, flow: Flow, speeds: &[f64]) -> R
         .collect()
 }
 
-/// Compare the first tracked onset with the first sign change of `envelope`, the largest real
-/// part of the oscillatory state-space roots at each speed (no tracking involved, §F5); when
-/// they are more than a speed step apart the result is flagged with a warning.
-pub fn tracking_free_check(speeds: &[f64], envelope: &[f64], flow: Flow, out: &mut Stability) {
-    let step = speeds.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
-    let free_onsets: Vec<f64> = (1..speeds.len())
-        .filter(|&j| envelope[j - 1] < 0.0 && envelope[j] >= 0.0)
-        .map(|j| speeds[j])
-        .collect();
+/// Compare the flutter point with the first speed of `speeds` (the analysed samples) where
+/// `envelope`, the largest real part of the oscillatory state-space roots, is non-negative —
+/// no tracking involved (§F5); when they are more than a sample gap apart the result is
+/// flagged with a warning.
+pub fn tracking_free_check(speeds: &[f64], envelope: &[f64], out: &mut Stability) {
+    let gap = speeds.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    let free_first = speeds.iter().zip(envelope).find(|(_, e)| **e >= 0.0).map(|(u, _)| *u);
     let tracked_first = out.flutter().map(|c| c.speed_m_s);
-    let free_first = free_onsets.first().copied();
     let agree = match (tracked_first, free_first) {
-        (Some(t), Some(f)) => (t - f).abs() <= 1.5 * step,
+        (Some(t), Some(f)) => (t - f).abs() <= 1.5 * gap,
         (None, None) => true,
         _ => false,
     };
     if !agree {
         out.tracking_ambiguous = true;
         out.warnings.push(format!(
-            "tracking-free check disagrees: first tracked onset {} vs first sign change of the largest oscillatory real part {} ({} state-space roots)",
+            "tracking-free check disagrees: flutter of the tracked branches {} vs first speed where an oscillatory root is unstable {}",
             tracked_first.map_or("none".into(), |u| format!("{u:.3} m/s")),
             free_first.map_or("none".into(), |u| format!("≈{u:.3} m/s")),
-            if flow == Flow::Squ { "SQU" } else { "lag-state" },
         ));
     }
 }

@@ -2,18 +2,19 @@
 //! lag-state p (§F4), divergence (§F2) and mode tracking (§F5).
 
 mod analysis;
+pub mod core;
 pub mod eigen;
 mod model;
 mod solvers;
 mod track;
 
 pub use analysis::{
-    analyse, least_stable_branch, max_oscillatory_real, tracking_free_check, Crossing, CrossingKind, LocusPoint, Method, Stability,
+    analyse, check_speeds, max_oscillatory_real, tracking_free_check, Core, Crossing, CrossingKind, LocusPoint, Method, Stability,
     CROSSING_TOLERANCE_M_S,
 };
-pub use model::{Flow, LiftDeficiency, ModalModel};
-pub use solvers::{divergence_speed, state_eigenvalues, state_roots, StateSpace, PK};
-pub use track::{follow_branches, illinois, refine_crossing, Branch, BracketEnd, BranchSolver, Root};
+pub use model::{reference_frequency, Flow, LiftDeficiency, ModalModel, OSCILLATORY_FRACTION};
+pub use solvers::{divergence_speed, state_eigenvalues, state_roots, structural_roots, StateSpace, PK};
+pub use track::{illinois, refine_crossing, BracketEnd, BranchSolver, Root};
 
 /// Failures of the stability solvers.
 #[derive(Debug, thiserror::Error)]

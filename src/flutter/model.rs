@@ -5,6 +5,25 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
+/// A root is *oscillatory* when `|Im s| > OSCILLATORY_FRACTION · ω_ref` (equivalently
+/// `|Im σ| > OSCILLATORY_FRACTION` in the screen's scaled units `σ = s/ω_ref`), i.e. when its
+/// frequency exceeds `10⁻³ f_ref` (0.05 Hz for a 50 Hz reference mode); the others are *real*.
+/// This one threshold serves every solver, the CPU screen and the GPU shader.
+///
+/// Why this value: slower "oscillations" are quasi-static for flutter, and an exact double
+/// real root (a mode driven to zero frequency, divergence) is split by rounding into a pair
+/// with `|Im σ| ~ √(ε ‖Â‖)`: `~1e-8` in f64 (far below the threshold) and `~3e-4` in f32
+/// (below it by a factor ~3). Only roots within that f32 splitting distance of coalescence
+/// can be classified differently by the GPU and the CPU.
+pub const OSCILLATORY_FRACTION: f64 = 1e-3;
+
+/// The time scale `ω_ref` of a model \[rad/s\]: its highest retained natural frequency (which
+/// also keeps the screen's scaled state-matrix entries `O(1)`); `f64::MIN_POSITIVE` for a model
+/// without one.
+pub fn reference_frequency(model: &ModalModel) -> f64 {
+    model.frequencies_rad_s.iter().copied().fold(f64::MIN_POSITIVE, f64::max)
+}
+
 /// Which airload enters the equations (§A4, §A5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -90,6 +109,11 @@ impl ModalModel {
     /// Number of retained modes `n_r`.
     pub fn n_modes(&self) -> usize {
         self.frequencies_rad_s.len()
+    }
+
+    /// Roots with `|Im s|` above this [rad/s] are oscillatory ([`OSCILLATORY_FRACTION`]).
+    pub fn oscillatory_threshold_rad_s(&self) -> f64 {
+        OSCILLATORY_FRACTION * reference_frequency(self)
     }
 
     /// Total mass matrix `M_s − M_0`.

@@ -7,24 +7,51 @@ use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
 
-/// Roots with `Im s` below this fraction of the model's frequency scale count as real.
-pub const REAL_ROOT_FRACTION: f64 = 1e-7;
-
-fn frequency_scale(model: &ModalModel) -> f64 {
-    model.frequencies_rad_s.iter().cloned().fold(1.0, f64::max)
+/// The state matrix as a polynomial in speed, `A(U) = A₀ + U A₁ + U² A₂` (§F1: every term of
+/// §F2/§F4 carries `U⁰`, `U¹` or `U²`, and `(M_s − M_0)⁻¹` does not depend on `U`), kept as
+/// `A₁`, `A₂` for the speed derivative `dA/dU = A₁ + 2U A₂`.
+struct SpeedDerivative {
+    linear: DMatrix<f64>,
+    quadratic: DMatrix<f64>,
 }
 
-/// The oscillatory roots (`Im s` above [`REAL_ROOT_FRACTION`] of the frequency scale) of the
-/// first-order state matrix at one speed, with their modal shapes.
+impl SpeedDerivative {
+    fn new(model: &ModalModel, flow: Flow) -> Option<Self> {
+        let (a0, a1, am1) = (model.state_matrix(flow, 0.0)?, model.state_matrix(flow, 1.0)?, model.state_matrix(flow, -1.0)?);
+        Some(SpeedDerivative { linear: (&a1 - &am1) * 0.5, quadratic: (&a1 + &am1) * 0.5 - a0 })
+    }
+
+    fn at(&self, speed_m_s: f64) -> DMatrix<f64> {
+        &self.linear + &self.quadratic * (2.0 * speed_m_s)
+    }
+}
+
+/// The oscillatory roots (`Im s` above [`ModalModel::oscillatory_threshold_rad_s`]) of the
+/// first-order state matrix at one speed, with their modal shapes and `ds/dU`.
 pub fn state_roots(model: &ModalModel, flow: Flow, speed_m_s: f64) -> Result<Vec<Root>, FlutterError> {
+    let derivative = SpeedDerivative::new(model, flow).ok_or(FlutterError::SingularMass)?;
+    roots_with_slopes(model, flow, speed_m_s, &derivative)
+}
+
+/// §F5: `ds/dU = uᵀ (dA/dU) v / (uᵀ v)` with `v` the right eigenvector of `A` and `u` the right
+/// eigenvector of `Aᵀ` for the same `s` (the conjugate of the left eigenvector of the real `A`).
+fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
     let a = model.state_matrix(flow, speed_m_s).ok_or(FlutterError::SingularMass)?;
+    let at = a.transpose();
+    let da = complexify(&derivative.at(speed_m_s));
     let n = model.n_modes();
-    let values = real_eigenvalues(&a)?;
-    let tol = REAL_ROOT_FRACTION * frequency_scale(model);
-    Ok(eigenpairs_above(&complexify(&a), values, tol)
-        .into_iter()
-        .map(|p| Root { s: p.value, shape: p.vector.rows(0, n).into_owned() })
-        .collect())
+    let tol = model.oscillatory_threshold_rad_s();
+    let mut roots = Vec::new();
+    for s in real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol) {
+        let v = crate::eig::eigenvector(&a, s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
+        let slope = crate::eig::eigenvector(&at, s).and_then(|u| {
+            let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);
+            let slope = num[(0, 0)] / den[(0, 0)];
+            (den[(0, 0)].norm() > 1e-8 && slope.re.is_finite() && slope.im.is_finite()).then_some(slope)
+        });
+        roots.push(Root { s, shape: v.rows(0, n).into_owned(), slope });
+    }
+    Ok(roots)
 }
 
 /// All eigenvalues of the state matrix at one speed (tracking-free checks).
@@ -39,13 +66,14 @@ pub struct StateSpace<'a> {
     pub model: &'a ModalModel,
     /// SQU companion or unsteady lag-state form.
     pub flow: Flow,
+    derivative: Option<SpeedDerivative>,
     cache: RefCell<Option<(f64, Vec<Root>)>>,
 }
 
 impl<'a> StateSpace<'a> {
     /// A state-space solver for one model and flow.
     pub fn new(model: &'a ModalModel, flow: Flow) -> Self {
-        StateSpace { model, flow, cache: RefCell::new(None) }
+        StateSpace { model, flow, derivative: SpeedDerivative::new(model, flow), cache: RefCell::new(None) }
     }
 }
 
@@ -54,13 +82,16 @@ impl StateSpace<'_> {
     fn oscillatory_roots(&self, speed_m_s: f64) -> Result<Vec<Root>, FlutterError> {
         let mut cache = self.cache.borrow_mut();
         if cache.as_ref().is_none_or(|(u, _)| *u != speed_m_s) {
-            *cache = Some((speed_m_s, state_roots(self.model, self.flow, speed_m_s)?));
+            let derivative = self.derivative.as_ref().ok_or(FlutterError::SingularMass)?;
+            *cache = Some((speed_m_s, roots_with_slopes(self.model, self.flow, speed_m_s, derivative)?));
         }
         Ok(cache.as_ref().ok_or(FlutterError::SingularMass)?.1.clone())
     }
 }
 
 impl BranchSolver for StateSpace<'_> {
+    type Error = FlutterError;
+
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let oscillatory = self.oscillatory_roots(speed_m_s)?;
         Ok(best_match(seed, &oscillatory).map(|(i, amb)| (oscillatory[i].clone(), amb)))
@@ -109,7 +140,7 @@ impl PK<'_> {
             let mus = eigenvalues(&kq)?;
             return Ok(mus
                 .into_iter()
-                .map(|mu| Root { s: C64::new(0.0, 1.0) * mu.sqrt(), shape: eigenvector(&kq, mu) })
+                .map(|mu| Root { s: C64::new(0.0, 1.0) * mu.sqrt(), shape: eigenvector(&kq, mu), slope: None })
                 .filter(|r| r.s.im > 0.0)
                 .collect());
         }
@@ -120,7 +151,7 @@ impl PK<'_> {
         a.view_mut((n, n), (n, n)).copy_from(&(-minv * complexify(&self.model.structural_damping)));
         Ok(eigenpairs_above(&a, eigenvalues(&a)?, 0.0)
             .into_iter()
-            .map(|p| Root { s: p.value, shape: p.vector.rows(0, n).into_owned() })
+            .map(|p| Root { s: p.value, shape: p.vector.rows(0, n).into_owned(), slope: None })
             .collect())
     }
 
@@ -132,6 +163,8 @@ impl PK<'_> {
 }
 
 impl BranchSolver for PK<'_> {
+    type Error = FlutterError;
+
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let lost_below = 1e-4 * self.model.frequencies_rad_s.first().copied().unwrap_or(1.0);
         let mut w0 = seed.s.im.max(lost_below);
@@ -180,6 +213,7 @@ pub fn structural_roots(model: &ModalModel) -> Vec<Root> {
         .map(|r| Root {
             s: C64::new(0.0, model.frequencies_rad_s[r]),
             shape: DVector::from_fn(n, |i, _| C64::new(if i == r { 1.0 } else { 0.0 }, 0.0)),
+            slope: None,
         })
         .collect()
 }

@@ -1,36 +1,51 @@
-//! Mode tracking over speed (§F5) and crossing location: each structural mode is followed as a
-//! branch of roots `s(U)`; a sign change of `Re s` between speed steps is refined on the tracked
-//! branch by an Illinois (safeguarded regula falsi) iteration.
+//! Mode tracking over speed (§F5): each structural mode is followed as a branch of roots `s(U)`,
+//! candidate roots are paired with branches by the modal assurance criterion, and a zero of a
+//! branch's damping between two speeds is located by an Illinois (safeguarded regula falsi)
+//! iteration.
 
 use super::eigen::{mac, C64};
 use super::FlutterError;
 use nalgebra::DVector;
 
-/// One tracked root: eigenvalue and modal shape `q̃`.
+/// One tracked root: eigenvalue, modal shape `q̃` and, where the solver knows it, `ds/dU`.
 #[derive(Clone, Debug)]
 pub struct Root {
     /// `s` [1/s].
     pub s: C64,
     /// Modal-coordinate shape (first `n_r` state components).
     pub shape: DVector<C64>,
+    /// `ds/dU` [1/m] from the left and right eigenvectors (§F5), when the solver provides it.
+    pub slope: Option<C64>,
 }
 
 /// Anything that can continue a branch to a new speed from a seed root of the same branch.
+/// Generic over its error type, so a solver that builds its model per speed (quasi-linear, §N)
+/// reports its own failures.
 pub trait BranchSolver {
+    /// What can go wrong while solving at one speed.
+    type Error: From<FlutterError>;
+
     /// The root at `speed_m_s` that continues `seed`; `None` when the branch is lost
-    /// (its frequency driven to zero, §F3). The flag is true when the pairing was ambiguous.
-    fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError>;
+    /// (no oscillatory root continues it, §F3). The flag is true when the pairing was ambiguous.
+    fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, Self::Error>;
 
     /// Continue several branches at once. The default follows each independently (p-k
     /// iterates per mode); solvers that see every root at once assign them exclusively.
-    fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, FlutterError> {
+    fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, Self::Error> {
         seeds.iter().map(|s| s.as_ref().map_or(Ok(None), |seed| self.follow(speed_m_s, seed))).collect()
     }
 }
 
+/// Two candidates whose pairing scores differ by less than this, for a seed whose best MAC is
+/// below [`CLEAR_MAC`], make the pairing ambiguous (§F5).
+const AMBIGUITY_MARGIN: f64 = 0.05;
+/// A pairing with at least this MAC is never ambiguous.
+const CLEAR_MAC: f64 = 0.9;
+
 /// Exclusive assignment of candidate roots to branch seeds: repeatedly take the best
 /// (seed, candidate) pair by [`pairing_score`]; a branch left without a candidate is lost.
-/// A pairing is ambiguous when the seed's runner-up scored within 0.05 and its MAC < 0.9.
+/// A pairing is ambiguous when the seed's runner-up scored within [`AMBIGUITY_MARGIN`] and its
+/// MAC is below [`CLEAR_MAC`].
 pub fn assign_exclusive(seeds: &[Option<Root>], candidates: &[Root]) -> Vec<Option<(Root, bool)>> {
     let mut pairs: Vec<(usize, usize, f64)> = Vec::new();
     for (b, seed) in seeds.iter().enumerate() {
@@ -47,7 +62,7 @@ pub fn assign_exclusive(seeds: &[Option<Root>], candidates: &[Root]) -> Vec<Opti
         }
         let Some(seed) = &seeds[b] else { continue };
         let runner_up = pairs.iter().filter(|p| p.0 == b && p.1 != c).map(|p| p.2).fold(f64::NEG_INFINITY, f64::max);
-        let ambiguous = score - runner_up < 0.05 && mac(&seed.shape, &candidates[c].shape) < 0.9;
+        let ambiguous = score - runner_up < AMBIGUITY_MARGIN && mac(&seed.shape, &candidates[c].shape) < CLEAR_MAC;
         taken[c] = true;
         out[b] = Some((candidates[c].clone(), ambiguous));
     }
@@ -61,57 +76,15 @@ fn pairing_score(seed: &Root, r: &Root) -> f64 {
     mac(&seed.shape, &r.shape) - 0.25 * ((r.s - seed.s).norm() / scale).min(1.0)
 }
 
-/// Pick, from candidate roots with `Im s > 0`, the one that best continues `seed`:
-/// largest MAC, with the eigenvalue distance (relative to |seed|) as tie-breaker (§F5).
-/// Returns the index and whether the choice was ambiguous (two MACs within 0.05 and the
-/// winner's MAC below 0.9).
+/// Pick, from candidate roots, the one that best continues `seed` by [`pairing_score`].
+/// Returns the index and whether the choice was ambiguous (as in [`assign_exclusive`]).
 pub fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
     let mut ranked: Vec<(usize, f64, f64)> =
         candidates.iter().enumerate().map(|(i, r)| (i, pairing_score(seed, r), mac(&seed.shape, &r.shape))).collect();
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
     let best = *ranked.first()?;
-    let ambiguous = ranked.get(1).is_some_and(|second| best.1 - second.1 < 0.05 && best.2 < 0.9);
+    let ambiguous = ranked.get(1).is_some_and(|second| best.1 - second.1 < AMBIGUITY_MARGIN && best.2 < CLEAR_MAC);
     Some((best.0, ambiguous))
-}
-
-/// Result of following one branch over the speed grid.
-#[derive(Clone, Debug)]
-pub struct Branch {
-    /// Root per speed; `None` from the speed where the branch was lost.
-    pub roots: Vec<Option<Root>>,
-    /// Index of the first speed where the branch was lost, if it was.
-    pub lost_at: Option<usize>,
-    /// Whether any pairing along the branch was ambiguous.
-    pub ambiguous: bool,
-}
-
-/// Follow every branch from its `start` root over `speeds`, all branches together so that a
-/// solver seeing all roots can assign them exclusively. A lost branch stays lost.
-pub fn follow_branches(solver: &dyn BranchSolver, speeds: &[f64], starts: Vec<Root>) -> Result<Vec<Branch>, FlutterError> {
-    let mut branches: Vec<Branch> =
-        starts.iter().map(|_| Branch { roots: Vec::with_capacity(speeds.len()), lost_at: None, ambiguous: false }).collect();
-    let mut seeds: Vec<Option<Root>> = starts.into_iter().map(Some).collect();
-    for (j, &u) in speeds.iter().enumerate() {
-        let next = solver.follow_all(u, &seeds)?;
-        for (b, found) in next.into_iter().enumerate() {
-            let branch = &mut branches[b];
-            match found {
-                Some((root, amb)) => {
-                    branch.ambiguous |= amb;
-                    seeds[b] = Some(root.clone());
-                    branch.roots.push(Some(root));
-                }
-                None => {
-                    if seeds[b].is_some() {
-                        branch.lost_at = Some(j);
-                    }
-                    seeds[b] = None;
-                    branch.roots.push(None);
-                }
-            }
-        }
-    }
-    Ok(branches)
 }
 
 /// Iteration cap of the crossing refinement.
@@ -128,17 +101,21 @@ pub struct BracketEnd<T> {
     pub payload: T,
 }
 
-/// Zero of a function whose sign differs at the bracket's ends, by the Illinois variant of
-/// regula falsi (superlinear, never leaves the bracket), to `tolerance` in `x`, capped.
-/// `eval(x, left)` evaluates at `x` given the current left end's payload (a branch seed);
-/// `None` means "undefined here" (a lost branch) and shrinks the bracket towards the left.
-/// Returns the end with the smaller |value|.
+/// Zero of a function whose sign differs at the bracket's ends (negative vs non-negative), by
+/// the Illinois variant of regula falsi (superlinear, never leaves the bracket), to `tolerance`
+/// in `x`, capped. `eval(x, left)` evaluates at `x` given the current left end's payload (a
+/// branch seed); `None` means "undefined here" (a lost branch) and shrinks the bracket towards
+/// the left. Returns the end with the smaller |value|, or `None` when the ends do not bracket
+/// a sign change.
 pub fn illinois<T: Clone, E>(
     mut lo: BracketEnd<T>,
     mut hi: BracketEnd<T>,
     tolerance: f64,
     mut eval: impl FnMut(f64, &T) -> Result<Option<(f64, T)>, E>,
-) -> Result<BracketEnd<T>, E> {
+) -> Result<Option<BracketEnd<T>>, E> {
+    if (lo.value < 0.0) == (hi.value < 0.0) || !(lo.value.is_finite() && hi.value.is_finite()) {
+        return Ok(None);
+    }
     let (mut f_lo, mut f_hi) = (lo.value, hi.value);
     let mut side = 0;
     for _ in 0..MAX_REFINE {
@@ -168,23 +145,21 @@ pub fn illinois<T: Clone, E>(
             side = 1;
         }
     }
-    Ok(if lo.value.abs() <= hi.value.abs() { lo } else { hi })
+    Ok(Some(if lo.value.abs() <= hi.value.abs() { lo } else { hi }))
 }
 
-/// Locate `Re s(U) = 0` on a branch between `(u_lo, root_lo)` and `u_hi` (where the sign of
-/// `Re s` differs) to `tolerance_m_s`, following the branch from the bracket's left end.
-/// Returns the speed and the root there.
-pub fn refine_crossing(
-    solver: &dyn BranchSolver,
-    u_lo: f64,
-    root_lo: &Root,
-    u_hi: f64,
-    root_hi: &Root,
+/// Locate `Re s(U) = 0` on a branch between `(u_lo, root_lo)` and `(u_hi, root_hi)` (where the
+/// sign of `Re s` differs) to `tolerance_m_s`, following the branch from the bracket's left
+/// end. Returns the speed and the root there, or `None` when the ends do not bracket a zero.
+pub fn refine_crossing<S: BranchSolver + ?Sized>(
+    solver: &S,
+    (u_lo, root_lo): (f64, &Root),
+    (u_hi, root_hi): (f64, &Root),
     tolerance_m_s: f64,
-) -> Result<(f64, Root), FlutterError> {
+) -> Result<Option<(f64, Root)>, S::Error> {
     let end = |x: f64, r: &Root| BracketEnd { x, value: r.s.re, payload: r.clone() };
     let found = illinois(end(u_lo, root_lo), end(u_hi, root_hi), tolerance_m_s, |u, seed| {
-        Ok(solver.follow(u, seed)?.map(|(root, _)| (root.s.re, root)))
+        Ok::<_, S::Error>(solver.follow(u, seed)?.map(|(root, _)| (root.s.re, root)))
     })?;
-    Ok((found.x, found.payload))
+    Ok(found.map(|f| (f.x, f.payload)))
 }

@@ -7,12 +7,12 @@
 use super::{StaticBasis, StaticProblem, StaticResponse};
 use crate::aero::modal_model;
 use crate::flutter::{
-    follow_branches, max_oscillatory_real, refine_crossing, BranchSolver, Crossing, Flow, FlutterError,
-    LocusPoint, Method, ModalModel, Root, Stability, StateSpace, CROSSING_TOLERANCE_M_S, PK, tracking_free_check,
+    check_speeds, max_oscillatory_real, structural_roots, BranchSolver, Core, LocusPoint, Method, Root, Stability, StateSpace, PK,
 };
 use crate::structure::{BarChain, ModeSolver, Modes};
 use crate::{Error, Wing};
-use nalgebra::{Complex, DMatrix, DVector};
+use crate::flutter::ModalModel;
+use nalgebra::DMatrix;
 use std::cell::RefCell;
 use std::f64::consts::TAU;
 use std::rc::Rc;
@@ -219,59 +219,60 @@ impl QuasiLinearResult {
     }
 }
 
-/// A branch solver on the speed-dependent model: at each speed the §F solver of `method` on
-/// the model of that speed. Model-building failures are kept and reported as themselves.
+/// A branch solver on the speed-dependent model: at each speed the state-space form of the
+/// method's airload (lag states for p-k and `ss`, §F4; SQU for `p`) on the model of that speed.
+/// Its `ds/dU` holds the model fixed (the model's own change with speed is slow and enters only
+/// the step control and the hump search, never a located crossing).
+/// With `method = pk` it is the p-k solver of each speed's model (for the locus only).
 struct QuasiLinearSolver<'q, 'a> {
     ql: &'q QuasiLinear<'a>,
     method: Method,
-    failure: RefCell<Option<Error>>,
 }
 
-impl QuasiLinearSolver<'_, '_> {
-    fn model(&self, speed_m_s: f64) -> Result<Rc<SpeedModel>, FlutterError> {
-        self.ql.model_at(speed_m_s).map_err(|e| {
-            *self.failure.borrow_mut() = Some(e);
-            FlutterError::NotConverged { what: "quasi-linear model construction", iterations: 0 }
+impl BranchSolver for QuasiLinearSolver<'_, '_> {
+    type Error = Error;
+
+    fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, Error> {
+        let m = self.ql.model_at(speed_m_s)?;
+        Ok(match self.method {
+            Method::Pk => PK { model: &m.model }.follow(speed_m_s, seed)?,
+            _ => StateSpace::new(&m.model, self.method.flow()).follow(speed_m_s, seed)?,
+        })
+    }
+
+    fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, Error> {
+        let m = self.ql.model_at(speed_m_s)?;
+        Ok(match self.method {
+            Method::Pk => PK { model: &m.model }.follow_all(speed_m_s, seeds)?,
+            _ => StateSpace::new(&m.model, self.method.flow()).follow_all(speed_m_s, seeds)?,
         })
     }
 }
 
-impl BranchSolver for QuasiLinearSolver<'_, '_> {
-    fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
-        let m = self.model(speed_m_s)?;
-        match self.method {
-            Method::Pk => PK { model: &m.model }.follow(speed_m_s, seed),
-            Method::P => StateSpace::new(&m.model, Flow::Squ).follow(speed_m_s, seed),
-            Method::Ss => StateSpace::new(&m.model, Flow::Unsteady).follow(speed_m_s, seed),
-        }
-    }
-
-    fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, FlutterError> {
-        let m = self.model(speed_m_s)?;
-        match self.method {
-            Method::Pk => PK { model: &m.model }.follow_all(speed_m_s, seeds),
-            Method::P => StateSpace::new(&m.model, Flow::Squ).follow_all(speed_m_s, seeds),
-            Method::Ss => StateSpace::new(&m.model, Flow::Unsteady).follow_all(speed_m_s, seeds),
-        }
-    }
-}
-
 /// Quasi-linear flutter (§N, §V row V9): every mode followed over `speeds` (ascending, > 0)
-/// on the model of each speed, crossings refined on the tracked branches exactly as the linear
-/// analysis does ([`crate::flutter::analyse`]); speeds at or beyond the static divergence are
-/// dropped with a warning. With `α = 0` the static response vanishes and the result is the
-/// linear analysis.
+/// on the model of each speed by the same stability core as the linear analysis
+/// ([`crate::flutter::analyse`]; p-k crossings are the lag-state ones, §F3/§F4); speeds at or
+/// beyond the static divergence are dropped with a warning. With `α = 0` the static response
+/// vanishes and the result is the linear analysis.
 pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) -> Result<QuasiLinearResult, Error> {
-    if speeds.is_empty() || speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) || speeds.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(Error::Flutter(FlutterError::BadSpeeds));
-    }
-    let flow = if method == Method::P { Flow::Squ } else { Flow::Unsteady };
+    check_speeds(speeds)?;
+    let flow = method.flow();
     let divergence = match ql.options.static_basis {
         StaticBasis::Full => ql.problem.divergence_m_s,
         StaticBasis::Modal => crate::flutter::divergence_speed(&ql.wing.model)?,
     };
     let kept: Vec<f64> = speeds.iter().copied().filter(|u| divergence.is_none_or(|d| *u < d * (1.0 - 1e-6))).collect();
-    let mut out = Stability { divergence_m_s: divergence, ..Default::default() };
+    if kept.is_empty() {
+        return Err(Error::Usage("quasi-linear flutter: every requested speed is at or beyond static divergence".into()));
+    }
+    let base = &ql.wing.model;
+    let solver = QuasiLinearSolver { ql, method: if method == Method::Pk { Method::Ss } else { method } };
+    let core = Core { labels: &base.labels, reference_chord_m: base.reference_chord_m, divergence_m_s: divergence };
+    let envelope = |u: f64| Ok(max_oscillatory_real(&ql.model_at(u)?.model, flow, &[u])?[0]);
+    let mut out: Stability = core.assess(&solver, structural_roots(base), &kept, envelope)?;
+    if method == Method::Pk {
+        core.use_pk_locus(&mut out, &QuasiLinearSolver { ql, method }, structural_roots(base), &kept)?;
+    }
     if kept.len() < speeds.len() {
         out.warnings.push(format!(
             "quasi-linear analysis stops at {:.2} m/s: the static response does not exist at or beyond the static divergence speed {:.3} m/s",
@@ -279,63 +280,14 @@ pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) ->
             divergence.unwrap_or(f64::NAN)
         ));
     }
-    if kept.is_empty() {
-        return Err(Error::Usage("quasi-linear flutter: every requested speed is at or beyond static divergence".into()));
-    }
-    let solver = QuasiLinearSolver { ql, method, failure: RefCell::new(None) };
-    let fail = |e: FlutterError| solver.failure.borrow_mut().take().unwrap_or(Error::Flutter(e));
-    let base = &ql.wing.model;
-    let starts: Vec<Root> = (0..base.n_modes())
-        .map(|r| Root {
-            s: Complex::new(0.0, base.frequencies_rad_s[r]),
-            shape: DVector::from_fn(base.n_modes(), |i, _| Complex::new(if i == r { 1.0 } else { 0.0 }, 0.0)),
-        })
-        .collect();
-    let branches = follow_branches(&solver, &kept, starts).map_err(fail)?;
-    for (mode, branch) in branches.iter().enumerate() {
-        let label = &base.labels[mode];
-        if branch.ambiguous {
-            out.tracking_ambiguous = true;
-            out.warnings.push(format!("mode {label}: ambiguous MAC pairing along the branch; check the locus"));
-        }
-        if let Some(j) = branch.lost_at {
-            out.warnings.push(format!("mode {label} lost from {:.2} m/s on: no oscillatory root continues it", kept[j]));
-        }
-        for (j, root) in branch.roots.iter().enumerate() {
-            if let Some(r) = root {
-                out.locus.push(LocusPoint {
-                    speed_m_s: kept[j],
-                    mode: label.clone(),
-                    real: r.s.re,
-                    imag: r.s.im,
-                    damping_ratio: -r.s.re / r.s.norm(),
-                    frequency_hz: r.s.im / TAU,
-                });
-            }
-        }
-        for j in 1..kept.len() {
-            let (Some(lo), Some(hi)) = (&branch.roots[j - 1], &branch.roots[j]) else { continue };
-            if (lo.s.re < 0.0) == (hi.s.re < 0.0) {
-                continue;
-            }
-            let (u, root) =
-                refine_crossing(&solver, kept[j - 1], lo, kept[j], hi, CROSSING_TOLERANCE_M_S).map_err(fail)?;
-            out.crossings.push(Crossing::at(u, &root, base.reference_chord_m, label, lo.s.re < 0.0));
-        }
-    }
-    out.crossings.sort_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s));
     let mut wind_off = Vec::new();
     let mut tip_static = Vec::new();
-    let mut envelope = Vec::with_capacity(kept.len());
     for &u in &kept {
         let m = ql.model_at(u)?;
         for (label, w) in m.model.labels.iter().zip(&m.model.frequencies_rad_s) {
             wind_off.push(WindOffPoint { speed_m_s: u, mode: label.clone(), frequency_hz: w / TAU });
         }
         tip_static.push((m.response.tip_deflection_m(), m.response.tip_twist_rad()));
-        envelope.push(max_oscillatory_real(&m.model, flow, &[u])?[0]);
     }
-    tracking_free_check(&kept, &envelope, flow, &mut out);
     Ok(QuasiLinearResult { stability: out, wind_off, speeds: kept, tip_static })
 }
-

@@ -34,7 +34,7 @@ pub const RESULT_COLUMNS: [&str; 10] = [
     "crossings",
     "first_offset_m_s",
     "divergence_speed_m_s",
-    "min_damping_ratio",
+    "subcritical_damping_ratio",
     "flags",
     "backend",
 ];
@@ -52,8 +52,15 @@ pub enum Flag {
     ScreenOnly,
     /// The GPU eigen iteration hit its cap for some speed.
     GpuUnconverged,
-    /// Mode tracking met a poor pairing (low MAC) or a crossing it could not resolve.
+    /// Mode tracking stayed ambiguous at the smallest speed step, or disagreed with the
+    /// tracking-free check.
     TrackingAmbiguous,
+    /// A branch is unstable at the first swept speed: the flutter columns give that speed.
+    UnstableAtStart,
+    /// The design was re-run with twice the retained modes (spec `check_modes`).
+    ModesChecked,
+    /// With twice the modes the flutter speed moved by more than 2 % or its mode changed.
+    ModesUnconverged,
 }
 
 impl Flag {
@@ -64,6 +71,9 @@ impl Flag {
             Flag::ScreenOnly => "screen_only",
             Flag::GpuUnconverged => "gpu_unconverged",
             Flag::TrackingAmbiguous => "tracking_ambiguous",
+            Flag::UnstableAtStart => "unstable_at_start",
+            Flag::ModesChecked => "modes_checked",
+            Flag::ModesUnconverged => "modes_unconverged",
         }
     }
 }
@@ -108,8 +118,11 @@ pub struct DesignResult {
     pub first_offset_m_s: Option<f64>,
     /// Divergence speed, m/s (`None`: none in range).
     pub divergence_speed_m_s: Option<f64>,
-    /// Smallest damping ratio met over the speed range.
-    pub min_damping_ratio: Option<f64>,
+    /// The margin: least damping ratio of the oscillatory roots at the swept speeds below the
+    /// first instability (onset or divergence), or over the whole range when stable
+    /// ([`crate::flutter::Stability::subcritical_damping_ratio`]); empty when unstable at the
+    /// first speed.
+    pub subcritical_damping_ratio: Option<f64>,
     /// Remarks; written sorted and without repeats.
     pub flags: Vec<Flag>,
     /// Where the screen ran.
@@ -133,7 +146,7 @@ impl DesignResult {
             self.crossings.to_string(),
             optional(self.first_offset_m_s),
             optional(self.divergence_speed_m_s),
-            optional(self.min_damping_ratio),
+            optional(self.subcritical_damping_ratio),
             flags
                 .iter()
                 .map(|f| f.as_str())
@@ -548,7 +561,7 @@ mod tests {
             crossings: 0,
             first_offset_m_s: None,
             divergence_speed_m_s: None,
-            min_damping_ratio: None,
+            subcritical_damping_ratio: None,
             flags: vec![
                 Flag::TrackingAmbiguous,
                 Flag::Refined,

@@ -1,6 +1,8 @@
 //! The sweep evaluator: per design on the CPU, modes (cached by structural signature) and the
 //! modal model (§F1); screening of every (design, speed) by the p-method state matrix (GPU or
-//! CPU, [`super::screen`]); refinement of flagged designs in f64 to 1e-7 m/s (§F2, §F4).
+//! CPU, [`super::screen`]), which decides only where to look; every design the screen cannot
+//! clear is analysed by the one stability core ([`crate::flutter::analyse`], the code
+//! `barchain flutter --method ss|p` runs), so a dataset row and a single analysis agree.
 
 use super::dataset::{Backend, DesignResult, Flag};
 use super::designs::Designs;
@@ -9,21 +11,19 @@ use super::spec::{AeroModel, FlowModel, SweepSpec};
 use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
-use crate::flutter::{
-    divergence_speed, illinois, least_stable_branch, max_oscillatory_real, state_roots, BracketEnd, Flow, ModalModel,
-};
+use crate::flutter::{analyse, divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::structure::{BarChain, ModeSolver, Modes};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-/// Designs whose least-damped oscillatory root has a damping ratio below this (without a
-/// screened crossing) are re-examined on a 10× finer speed grid near that minimum.
-pub const NEAR_ZERO_DAMPING: f64 = 2e-3;
-/// Speeds on which branches are tracked from rest to name the unstable mode.
-pub const LABEL_TRACKING_STEPS: usize = 40;
-/// Crossings are refined to this speed tolerance [m/s].
-pub const REFINE_TOLERANCE_M_S: f64 = 1e-7;
+/// A design is left to the screen (flag `screen_only`) only when no oscillatory root is
+/// unstable at any screened speed and every one is damped by at least this ratio: a crossing
+/// hidden between two screened speeds would need a branch to lose 5 % of critical damping and
+/// regain it within one speed step. Everything else goes to the stability core.
+pub const SCREEN_CLEAR_DAMPING_RATIO: f64 = 0.05;
+/// A flutter speed that moves by more than this fraction with twice the modes is unconverged.
+pub const MODAL_CONVERGENCE_TOLERANCE: f64 = 0.02;
 
 /// Everything fixed for a sweep: the base case, the flow and strip theory, the speeds, and the
 /// caches of modes and 3-D scaling shared by all designs.
@@ -31,17 +31,20 @@ pub struct Evaluator<'a> {
     base: Case,
     designs: &'a Designs,
     theory: StripTheory,
-    flow: Flow,
+    method: Method,
     speeds: Vec<f64>,
+    check_every: Option<usize>,
     modes: Mutex<HashMap<String, Arc<(BarChain, Modes)>>>,
     scalings: Mutex<HashMap<String, Arc<Scaling>>>,
 }
 
-/// Screened and refined result of one design, before it becomes a dataset row.
+/// What the screen says of one design.
 struct Summary {
-    onsets: Vec<usize>,
-    offsets: Vec<usize>,
-    min_damping: Option<(f64, usize)>,
+    /// Some oscillatory root is unstable, or damped less than [`SCREEN_CLEAR_DAMPING_RATIO`].
+    suspicious: bool,
+    /// Least damping ratio of the oscillatory roots below divergence.
+    min_damping: Option<f64>,
+    /// Some point's eigenvalues were not obtained.
     unconverged: bool,
 }
 
@@ -57,16 +60,18 @@ impl<'a> Evaluator<'a> {
             AeroModel::Tst => StripTheory::Tst,
             AeroModel::Mst => StripTheory::Mst,
         };
-        let flow = match spec.flow() {
-            FlowModel::Unsteady => Flow::Unsteady,
-            FlowModel::Squ => Flow::Squ,
+        let method = match spec.flow() {
+            FlowModel::Unsteady => Method::Ss,
+            FlowModel::Squ => Method::P,
         };
+        let checks = spec.check_modes(designs.len());
         Ok(Evaluator {
             base,
             designs,
             theory,
-            flow,
+            method,
             speeds: spec.speeds().speeds_m_s(),
+            check_every: (checks > 0).then(|| designs.len() / checks),
             modes: Mutex::new(HashMap::new()),
             scalings: Mutex::new(HashMap::new()),
         })
@@ -108,13 +113,18 @@ impl<'a> Evaluator<'a> {
         Ok(value)
     }
 
-    /// Evaluate a chunk of designs on the CPU backend: models, f64 screen, refinement.
+    /// The airload the screen and the core solve.
+    fn flow(&self) -> Flow {
+        self.method.flow()
+    }
+
+    /// Evaluate a chunk of designs on the CPU backend: models, f64 screen, stability core.
     pub fn evaluate_cpu(&self, indices: &[usize]) -> Result<Vec<DesignResult>, SweepError> {
         indices
             .par_iter()
             .map(|&i| {
                 let model = self.model(i)?;
-                let points = screen::screen_cpu(&model, self.flow, &self.speeds);
+                let points = screen::screen_cpu(&model, self.flow(), &self.speeds);
                 self.finish(i, &model, &points, Backend::Cpu)
             })
             .collect()
@@ -122,14 +132,14 @@ impl<'a> Evaluator<'a> {
 
     /// Evaluate a chunk of designs with the GPU screen: models on the CPU (rayon), every
     /// (design, speed) state matrix built and solved in f32 on the GPU in one batch, then
-    /// the same f64 refinement as the CPU path.
+    /// the same f64 stability core as the CPU path.
     #[cfg(feature = "gpu")]
     pub fn evaluate_gpu(&self, indices: &[usize], gpu: &crate::gpu::GpuScreen) -> Result<Vec<DesignResult>, SweepError> {
         let models: Vec<ModalModel> = indices.par_iter().map(|&i| self.model(i)).collect::<Result<_, _>>()?;
         let packed = indices
             .iter()
             .zip(&models)
-            .map(|(&i, m)| screen::PackedModel::new(m, self.flow).map_err(|e| SweepError::Evaluator { message: format!("design {i}: {e}") }))
+            .map(|(&i, m)| screen::PackedModel::new(m, self.flow()).map_err(|e| SweepError::Evaluator { message: format!("design {i}: {e}") }))
             .collect::<Result<Vec<_>, _>>()?;
         let points = gpu.screen(&packed, &self.speeds).map_err(|e| SweepError::Evaluator { message: format!("GPU screen: {e}") })?;
         let per_design = self.speeds.len();
@@ -141,7 +151,8 @@ impl<'a> Evaluator<'a> {
             .collect()
     }
 
-    /// Turn one design's screen into a dataset row, refining flagged designs in f64.
+    /// Turn one design's screen into a dataset row: designs the screen cannot clear are
+    /// analysed by the stability core on the sweep's speeds.
     pub fn finish(&self, index: usize, model: &ModalModel, points: &[ScreenPoint], backend: Backend) -> Result<DesignResult, SweepError> {
         let divergence = divergence_speed(model).map_err(|e| design_error(index, e.into()))?;
         let mut summary = summarise(points, &self.speeds, divergence);
@@ -149,92 +160,74 @@ impl<'a> Evaluator<'a> {
         if summary.unconverged && backend == Backend::Gpu {
             // A GPU point whose QR hit its cap: screen this design again in f64 on the CPU.
             flags.push(Flag::GpuUnconverged);
-            summary = summarise(&screen::screen_cpu(model, self.flow, &self.speeds), &self.speeds, divergence);
+            summary = summarise(&screen::screen_cpu(model, self.flow(), &self.speeds), &self.speeds, divergence);
         }
-        let near_zero = summary.min_damping.filter(|(z, _)| *z < NEAR_ZERO_DAMPING).map(|(_, j)| j);
-        let flagged = !summary.onsets.is_empty() || near_zero.is_some() || summary.unconverged;
         let mut row = DesignResult {
             design: index,
             flutter_speed_m_s: None,
             flutter_frequency_hz: None,
             flutter_reduced_frequency: None,
             flutter_mode: None,
-            crossings: summary.onsets.len() + summary.offsets.len(),
+            crossings: 0,
             first_offset_m_s: None,
             divergence_speed_m_s: divergence,
-            min_damping_ratio: summary.min_damping.map(|(z, _)| z),
+            subcritical_damping_ratio: summary.min_damping,
             flags,
             backend,
         };
-        if !flagged {
+        if !(summary.suspicious || summary.unconverged) {
             row.flags.push(Flag::ScreenOnly);
-            return Ok(row);
+        } else {
+            let stability = analyse(model, self.method, &self.speeds).map_err(|e| design_error(index, e.into()))?;
+            row.flags.push(Flag::Refined);
+            fill_row(&mut row, &stability);
         }
-        let crossings = self.refine(model, &summary, near_zero).map_err(|e| design_error(index, e))?;
-        row.flags.push(Flag::Refined);
-        row.crossings = crossings.len();
-        if let Some(first) = crossings.iter().position(|c| c.onset) {
-            let c = &crossings[first];
-            row.flutter_speed_m_s = Some(c.speed_m_s);
-            row.flutter_frequency_hz = Some(c.omega / std::f64::consts::TAU);
-            row.flutter_reduced_frequency = Some(c.omega * model.reference_chord_m / (2.0 * c.speed_m_s));
-            row.flutter_mode = Some(c.mode.clone());
-            row.first_offset_m_s = crossings[first..].iter().find(|c| !c.onset).map(|c| c.speed_m_s);
+        if self.check_every.is_some_and(|every| every > 0 && index % every == 0) {
+            row.flags.push(Flag::ModesChecked);
+            if self.modes_unconverged(index, &row)? {
+                row.flags.push(Flag::ModesUnconverged);
+            }
         }
         Ok(row)
     }
 
-    /// Refine every screened crossing (and any hidden near a near-zero damping minimum) on the
-    /// f64 tracking-free envelope of the state-space roots: the largest real part among the
-    /// oscillatory roots, whose zeros are the flutter onsets and offsets (§F2, §F4, §F5).
-    fn refine(&self, model: &ModalModel, summary: &Summary, near_zero: Option<usize>) -> Result<Vec<Refined>, crate::Error> {
-        let u = &self.speeds;
-        let mut brackets: Vec<(f64, f64)> = summary.onsets.iter().chain(&summary.offsets).map(|&j| (u[j - 1], u[j])).collect();
-        if let (true, Some(j)) = (summary.onsets.is_empty(), near_zero) {
-            let (lo, hi) = (u[j.saturating_sub(1)], u[(j + 1).min(u.len() - 1)]);
-            let fine: Vec<f64> = (0..=20).map(|i| lo + (hi - lo) * i as f64 / 20.0).collect();
-            let env = max_oscillatory_real(model, self.flow, &fine)?;
-            brackets.extend((1..fine.len()).filter(|&i| (env[i - 1] < 0.0) != (env[i] < 0.0)).map(|i| (fine[i - 1], fine[i])));
-        }
-        brackets.sort_by(|a, b| a.0.total_cmp(&b.0));
-        brackets.iter().map(|&(a, b)| self.refine_one(model, a, b)).collect()
-    }
-
-    fn refine_one(&self, model: &ModalModel, lo: f64, hi: f64) -> Result<Refined, crate::Error> {
-        let envelope = |u: f64| -> Result<f64, crate::Error> { Ok(max_oscillatory_real(model, self.flow, &[u])?[0]) };
-        let end = |x: f64| -> Result<BracketEnd<()>, crate::Error> { Ok(BracketEnd { x, value: envelope(x)?, payload: () }) };
-        let (lo, hi) = (end(lo)?, end(hi)?);
-        let onset = lo.value < 0.0;
-        let speed = illinois(lo, hi, REFINE_TOLERANCE_M_S, |u, _| Ok::<_, crate::Error>(Some((envelope(u)?, ()))))?.x;
-        let roots = state_roots(model, self.flow, speed)?;
-        let tol = screen::OSCILLATORY_FRACTION * screen::reference_frequency(model);
-        let root = roots
-            .iter()
-            .filter(|r| r.s.im > tol)
-            .max_by(|x, y| x.s.re.total_cmp(&y.s.re))
-            .ok_or_else(|| crate::Error::Output(format!("no oscillatory root at the refined crossing {speed} m/s")))?;
-        let mode = if onset { self.unstable_mode(model, speed)? } else { String::new() };
-        Ok(Refined { speed_m_s: speed, omega: root.s.im, mode, onset })
-    }
-
-    /// Label of the mode that goes unstable at an onset speed: the branches are followed from
-    /// rest (MAC tracking, §F5) on at most [`LABEL_TRACKING_STEPS`] speeds of the sweep's grid
-    /// below the onset, ending at it.
-    fn unstable_mode(&self, model: &ModalModel, onset_m_s: f64) -> Result<String, crate::Error> {
-        let below: Vec<f64> = self.speeds.iter().copied().filter(|&u| u < onset_m_s && u > 0.0).collect();
-        let stride = below.len().div_ceil(LABEL_TRACKING_STEPS).max(1);
-        let mut grid: Vec<f64> = below.iter().copied().step_by(stride).collect();
-        grid.push(onset_m_s);
-        Ok(least_stable_branch(model, self.flow, &grid)?.map_or_else(|| "lost".to_string(), |i| model.labels[i].clone()))
+    /// Whether design `index` with twice the retained modes flutters more than
+    /// [`MODAL_CONVERGENCE_TOLERANCE`] away from `row`, or on another mode, or not at all.
+    fn modes_unconverged(&self, index: usize, row: &DesignResult) -> Result<bool, SweepError> {
+        let mut case = design_case(&self.base, self.designs, index)?;
+        case.analysis.modes *= 2;
+        let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
+        let scaling = self.scaling(&case, &structure.0).map_err(|e| design_error(index, e))?;
+        let model = modal_model(&case, &structure.0, &structure.1, &scaling);
+        let wide = analyse(&model, self.method, &self.speeds).map_err(|e| design_error(index, e.into()))?;
+        Ok(match (row.flutter_speed_m_s, wide.flutter()) {
+            (Some(u), Some(f)) => (f.speed_m_s - u).abs() > MODAL_CONVERGENCE_TOLERANCE * u || row.flutter_mode.as_deref() != Some(f.mode.as_str()),
+            (None, None) => false,
+            _ => true,
+        })
     }
 }
 
-/// A refined crossing.
-struct Refined {
-    speed_m_s: f64,
-    omega: f64,
-    mode: String,
-    onset: bool,
+/// The flutter columns of a row from the stability core's result.
+fn fill_row(row: &mut DesignResult, stability: &Stability) {
+    row.crossings = stability.crossings.len();
+    row.subcritical_damping_ratio = stability.subcritical_damping_ratio;
+    if stability.tracking_ambiguous {
+        row.flags.push(Flag::TrackingAmbiguous);
+    }
+    let Some(flutter) = stability.flutter() else { return };
+    row.flutter_speed_m_s = Some(flutter.speed_m_s);
+    row.flutter_frequency_hz = Some(flutter.frequency_hz);
+    row.flutter_reduced_frequency = Some(flutter.reduced_frequency);
+    row.flutter_mode = Some(flutter.mode.clone());
+    if flutter.unstable_at_start {
+        row.flags.push(Flag::UnstableAtStart);
+    }
+    row.first_offset_m_s = stability
+        .crossings
+        .iter()
+        .find(|c| c.speed_m_s > flutter.speed_m_s && c.kind == crate::flutter::CrossingKind::Offset)
+        .map(|c| c.speed_m_s);
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -255,27 +248,17 @@ pub fn design_case(base: &Case, designs: &Designs, index: usize) -> Result<Case,
     Ok(case)
 }
 
-/// Sign changes of the screened envelope: onsets (− → +) and offsets (+ → −) by the index of
-/// the speed after the change; the least damping ratio and where it occurs, over the speeds
-/// below `divergence_m_s` (beyond static divergence a "damping ratio" of the diverged real
-/// roots carries no meaning).
+/// The screen's verdict on one design: suspicious when some oscillatory root is unstable or
+/// damped less than [`SCREEN_CLEAR_DAMPING_RATIO`] at any screened speed; the least damping
+/// ratio over the speeds below `divergence_m_s` (beyond static divergence a "damping ratio" of
+/// the diverged real roots carries no meaning).
 fn summarise(points: &[ScreenPoint], speeds: &[f64], divergence_m_s: Option<f64>) -> Summary {
-    let mut s = Summary { onsets: Vec::new(), offsets: Vec::new(), min_damping: None, unconverged: false };
-    let below_divergence = |j: usize| divergence_m_s.is_none_or(|d| speeds[j] < d);
-    for (j, p) in points.iter().enumerate() {
+    let mut s = Summary { suspicious: false, min_damping: None, unconverged: false };
+    for (p, &u) in points.iter().zip(speeds) {
         s.unconverged |= !p.converged;
-        let lower = s.min_damping.is_none_or(|(z, _)| p.min_damping_ratio < z);
-        if p.min_damping_ratio.is_finite() && lower && below_divergence(j) {
-            s.min_damping = Some((p.min_damping_ratio, j));
-        }
-        if j == 0 {
-            continue;
-        }
-        let (before, now) = (points[j - 1].max_oscillatory_real, p.max_oscillatory_real);
-        if before < 0.0 && now >= 0.0 {
-            s.onsets.push(j);
-        } else if before >= 0.0 && now < 0.0 {
-            s.offsets.push(j);
+        s.suspicious |= p.max_oscillatory_real >= 0.0 || p.min_damping_ratio < SCREEN_CLEAR_DAMPING_RATIO;
+        if p.min_damping_ratio.is_finite() && divergence_m_s.is_none_or(|d| u < d) {
+            s.min_damping = Some(s.min_damping.map_or(p.min_damping_ratio, |z: f64| z.min(p.min_damping_ratio)));
         }
     }
     s

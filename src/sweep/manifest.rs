@@ -25,6 +25,12 @@ pub struct Counts {
     pub flagged: usize,
     /// Rows flagged `refined`.
     pub refined: usize,
+    /// Rows re-run with twice the modes (`modes_checked`).
+    #[serde(default)]
+    pub modes_checked: usize,
+    /// Of those, rows whose flutter speed moved by > 2 % or whose mode changed (`modes_unconverged`).
+    #[serde(default)]
+    pub modes_unconverged: usize,
 }
 
 impl Counts {
@@ -32,6 +38,8 @@ impl Counts {
         self.designs += 1;
         self.flagged += usize::from(!row.flags.is_empty());
         self.refined += usize::from(row.flags.contains(&Flag::Refined));
+        self.modes_checked += usize::from(row.flags.contains(&Flag::ModesChecked));
+        self.modes_unconverged += usize::from(row.flags.contains(&Flag::ModesUnconverged));
     }
 }
 

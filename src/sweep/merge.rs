@@ -285,6 +285,8 @@ fn merged_manifest(parts: &[Part], rows: usize) -> Manifest {
         designs: rows,
         flagged: parts.iter().map(|p| p.manifest.counts.flagged).sum(),
         refined: parts.iter().map(|p| p.manifest.counts.refined).sum(),
+        modes_checked: parts.iter().map(|p| p.manifest.counts.modes_checked).sum(),
+        modes_unconverged: parts.iter().map(|p| p.manifest.counts.modes_unconverged).sum(),
     };
     manifest.timings_s = timings;
     manifest

@@ -29,16 +29,7 @@ use thiserror::Error;
 use crate::eig;
 use crate::flutter::{Flow, ModalModel};
 
-/// A root is *oscillatory* when `|Im σ| > OSCILLATORY_FRACTION` in scaled units
-/// `σ = s/ω_ref`, i.e. when its frequency exceeds `10⁻³ f_ref` (0.05 Hz for a 50 Hz reference
-/// mode); the others are *real*.
-///
-/// Why this value: slower "oscillations" are quasi-static for flutter screening, and an exact
-/// double real root (a mode driven to zero frequency, divergence) is split by rounding into a
-/// pair with `|Im σ| ~ √(ε ‖Â‖)`: `~1e-8` in f64 (far below the threshold) and `~3e-4` in f32
-/// (below it by a factor ~3). Only roots within that f32 splitting distance of coalescence
-/// can be classified differently by the GPU and the CPU.
-pub const OSCILLATORY_FRACTION: f64 = 1e-3;
+pub use crate::flutter::{reference_frequency, OSCILLATORY_FRACTION};
 
 /// Most retained modes a [`PackedModel`] holds.
 pub const MAX_MODES: usize = 6;
@@ -46,12 +37,6 @@ pub const MAX_MODES: usize = 6;
 pub const MAX_POLES: usize = 4;
 /// Largest state `(2 + N) n_r` the GPU kernel handles (its function-scope arrays are this big).
 pub const MAX_STATE: usize = 24;
-
-/// The time scale `ω_ref` of a model \[rad/s\]: its highest retained natural frequency, which
-/// keeps the scaled state-matrix entries `O(1)` (`f64::MIN_POSITIVE` for a model without one).
-pub fn reference_frequency(model: &ModalModel) -> f64 {
-    model.frequencies_rad_s.iter().copied().fold(f64::MIN_POSITIVE, f64::max)
-}
 
 /// Stability summary of one `(design, speed)` point, from the eigenvalues `s` of `A(U)`.
 ///

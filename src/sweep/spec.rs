@@ -181,6 +181,9 @@ pub struct SweepSpec {
     speeds: SpeedRange,
     sampling: Sampling,
     axes: Vec<Axis>,
+    /// Designs re-run with twice the modes (`None`: the default sample, [`SweepSpec::check_modes`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    check_modes: Option<usize>,
     #[serde(skip)]
     case_path: PathBuf,
     #[serde(skip)]
@@ -188,6 +191,13 @@ pub struct SweepSpec {
 }
 
 impl SweepSpec {
+    /// How many designs of `designs` are re-run with twice the retained modes to check modal
+    /// convergence (§V: Pazy needs 6+): the spec's `check_modes`, by default 1 % of the designs
+    /// and at least 5, never more than there are designs (`check_modes = 0` turns it off).
+    pub fn check_modes(&self, designs: usize) -> usize {
+        self.check_modes.unwrap_or_else(|| designs.div_ceil(100).max(5)).min(designs)
+    }
+
     /// Reads and validates a spec file; the case path is resolved relative to the spec's folder
     /// and must name an existing file.
     pub fn load(path: &Path) -> Result<SweepSpec, SweepError> {

@@ -33,6 +33,7 @@ struct RawSpec {
     sampling: Spanned<SamplingKind>,
     samples: Option<Spanned<usize>>,
     seed: Option<Spanned<u64>>,
+    check_modes: Option<Spanned<usize>>,
     #[serde(default)]
     axis: Vec<RawAxis>,
 }
@@ -171,6 +172,7 @@ impl Source<'_> {
             speeds,
             sampling,
             axes,
+            check_modes: raw.check_modes.map(|k| k.into_inner()),
             case_path,
             spec_path: self.path.to_path_buf(),
         })

@@ -243,20 +243,9 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
     }
     let names = (format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase());
     if args.json {
-        let rep = report::FlutterReport {
-            case: &case.name,
-            aero: &names.0,
-            flow: &names.1,
-            method: &names.2,
-            modes: &wing.modes.info,
-            flutter: result.flutter(),
-            crossings: &result.crossings,
-            divergence: result.divergence_m_s.map(|speed_m_s| report::DivergenceReport { speed_m_s }),
-            warnings: &result.warnings,
-            kappa_source: &wing.scaling.source,
-            version: barchain::VERSION,
-        };
-        println!("{}", serde_json::to_string(&rep).map_err(|e| Error::Output(e.to_string()))?);
+        let names = [names.0.clone(), names.1.clone(), names.2.clone()];
+        let rep = static_section::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source)?;
+        println!("{rep}");
     } else {
         println!("{} — {}, {} flow, {} method, {} segments, {} modes ({})", case.name, names.0, names.1, names.2,
             case.analysis.segments, case.analysis.modes, wing.scaling.source);

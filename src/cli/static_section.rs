@@ -262,7 +262,7 @@ fn write_locus_and_plot(locus: &Option<PathBuf>, plot: &Option<PathBuf>, title: 
     Ok(())
 }
 
-fn flutter_report_json(
+pub(super) fn flutter_report_json(
     case: &Case,
     names: &[String; 3],
     modes: &[barchain::structure::ModeInfo],
@@ -278,6 +278,7 @@ fn flutter_report_json(
         flutter: result.flutter(),
         crossings: &result.crossings,
         divergence: result.divergence_m_s.map(|speed_m_s| report::DivergenceReport { speed_m_s }),
+        subcritical_damping_ratio: result.subcritical_damping_ratio,
         warnings: &result.warnings,
         kappa_source,
         version: barchain::VERSION,

@@ -55,6 +55,8 @@ pub struct FlutterReport<'a> {
     pub crossings: &'a [Crossing],
     /// Divergence, if any.
     pub divergence: Option<DivergenceReport>,
+    /// The margin below the first instability ([`Stability::subcritical_damping_ratio`]).
+    pub subcritical_damping_ratio: Option<f64>,
     /// Warnings.
     pub warnings: &'a [String],
     /// Source of the 3-D scaling.
@@ -78,8 +80,14 @@ pub fn stability_text(result: &Stability) -> String {
         }
     }
     match result.flutter() {
+        Some(f) if f.unstable_at_start => {
+            out += &format!("flutter: unstable from the first speed, {:.3} m/s ({}, {:.3} Hz): the flutter speed is at or below it\n", f.speed_m_s, f.mode, f.frequency_hz)
+        }
         Some(f) => out += &format!("flutter: {:.3} m/s, {:.3} Hz, k = {:.4} ({})\n", f.speed_m_s, f.frequency_hz, f.reduced_frequency, f.mode),
         None => out += "flutter: none in range\n",
+    }
+    if let Some(z) = result.subcritical_damping_ratio {
+        out += &format!("subcritical damping ratio: {z:.4} (least damping ratio at the analysed speeds below the first instability)\n");
     }
     match result.divergence_m_s {
         Some(u) => out += &format!("divergence: {u:.3} m/s\n"),

@@ -1,0 +1,165 @@
+//! The one stability core (§F5): the crossings, labels and flutter point of an analysis must not
+//! depend on the speed step, nor on which command asked. References are independent of the
+//! step under test: the same model analysed on a 0.05 m/s grid, and a tracking-free scan of the
+//! largest oscillatory real part of the state matrix (§F2/§F4) on a 0.01 m/s grid.
+
+mod common;
+use barchain::aero::StripTheory;
+use barchain::case::Case;
+use barchain::flutter::{analyse, max_oscillatory_real, Method, Stability};
+use barchain::Wing;
+use common::{case, speeds};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A random design around a shipped wing: stiffnesses ×[0.7, 1.3], section mass and inertia
+/// ×[0.8, 1.2] together, CG ±3 % chord, and for Pazy a tip mass of 0.01–0.07 kg.
+fn random_design(name: &str, rng: &mut ChaCha8Rng) -> Case {
+    let mut c = case(name, &[]);
+    let f = |rng: &mut ChaCha8Rng, lo: f64, hi: f64| rng.gen_range(lo..hi);
+    let (ei, gj, m, x_cg) = (f(rng, 0.7, 1.3), f(rng, 0.7, 1.3), f(rng, 0.8, 1.2), f(rng, -0.03, 0.03));
+    for (field, value) in [
+        ("structure.EI", c.get("structure.EI").unwrap() * ei),
+        ("structure.GJ", c.get("structure.GJ").unwrap() * gj),
+        ("structure.mass", c.get("structure.mass").unwrap() * m),
+        ("structure.inertia", c.get("structure.inertia").unwrap() * m),
+        ("structure.x_cg", c.get("structure.x_cg").unwrap() + x_cg),
+    ] {
+        c.set(field, value).unwrap();
+    }
+    if name == "pazy" {
+        c.set("structure.point_mass.0.mass", f(rng, 0.01, 0.07)).unwrap();
+    }
+    c
+}
+
+/// `(first onset speed, its mode, number of crossings, unstable at start)`.
+fn summary(s: &Stability) -> (Option<f64>, Option<String>, usize, bool) {
+    let f = s.flutter();
+    (f.map(|c| c.speed_m_s), f.map(|c| c.mode.clone()), s.crossings.len(), f.is_some_and(|c| c.unstable_at_start))
+}
+
+/// The first speed (to 0.01 m/s) where an oscillatory root of the state matrix is unstable.
+fn tracking_free_onset(wing: &Wing, method: Method, top: f64) -> Option<f64> {
+    let grid = speeds(1.0, top, 0.01);
+    let envelope = max_oscillatory_real(&wing.model, method.flow(), &grid).unwrap();
+    grid.iter().zip(&envelope).find(|(_, e)| **e >= 0.0).map(|(u, _)| *u)
+}
+
+/// Compare coarse-step analyses with the 0.05 m/s one for `count` random designs of each
+/// configuration.
+fn check_step_independence(name: &str, theory: StripTheory, methods: &[Method], top: f64, count: usize, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for design in 0..count {
+        let c = random_design(name, &mut rng);
+        let wing = Wing::build(&c, theory).expect("wing");
+        for &method in methods {
+            let fine = analyse(&wing.model, method, &speeds(1.0, top, 0.05)).expect("fine analysis");
+            let want = summary(&fine);
+            let what = format!("{name} {theory:?} {method:?} design {design}");
+            if let (Some(u), false) = (want.0, want.3) {
+                let free = tracking_free_onset(&wing, method, top).expect("the scan sees the onset too");
+                assert!(free >= u - 1e-9 && free <= u + 0.0101, "{what}: tracked onset {u} vs tracking-free {free}");
+            }
+            for step in [10.0, 5.0, 2.0] {
+                let got = summary(&analyse(&wing.model, method, &speeds(1.0, top, step)).expect("coarse analysis"));
+                println!("{what} step {step}: {got:?} (fine {want:?})");
+                assert_eq!((&got.1, got.2, got.3), (&want.1, want.2, want.3), "{what}, step {step} m/s");
+                if let (Some(g), Some(w)) = (got.0, want.0) {
+                    assert!((g - w).abs() <= 1e-3 * w, "{what}, step {step}: onset {g} vs {w}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn pazy_sst_and_mst_random_designs_give_the_fine_grid_answer_at_steps_up_to_10_m_s() {
+    check_step_independence("pazy", StripTheory::Sst, &[Method::Pk, Method::P], 150.0, 6, 8);
+    check_step_independence("pazy", StripTheory::Mst, &[Method::Ss, Method::P], 150.0, 4, 9);
+}
+
+#[test]
+fn goland_and_loring_random_designs_give_the_fine_grid_answer_at_steps_up_to_10_m_s() {
+    check_step_independence("goland", StripTheory::Sst, &[Method::Pk, Method::P], 300.0, 3, 10);
+    check_step_independence("goland", StripTheory::Tst, &[Method::Ss], 300.0, 2, 11);
+    check_step_independence("loring", StripTheory::Tst, &[Method::Pk, Method::P], 250.0, 3, 12);
+}
+
+fn pazy_design(overrides: &[&str]) -> Wing {
+    Wing::build(&case("pazy", overrides), StripTheory::Sst).expect("wing")
+}
+
+#[test]
+fn a_hump_narrower_than_a_5_m_s_step_is_found_as_on_a_1_m_s_grid() {
+    // issue 8: 5 m/s reported 61.55 m/s (2B); 1 m/s finds the 1T hump at 36.78 m/s (offset 39.86).
+    let wing = pazy_design(&["structure.GJ=4.6531566238403315", "structure.EI=5.362594473361969", "structure.point_mass.0.mass=0.06594097898006439"]);
+    let fine = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, 1.0)).unwrap();
+    let coarse = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, 5.0)).unwrap();
+    for s in [&fine, &coarse] {
+        let f = s.flutter().unwrap();
+        assert_eq!(f.mode, "1T");
+        assert!((f.speed_m_s - 36.78).abs() < 0.01, "{}", f.speed_m_s);
+        assert!((s.crossings[1].speed_m_s - 39.86).abs() < 0.01);
+    }
+    let (f, c) = (summary(&fine), summary(&coarse));
+    assert_eq!((&f.1, f.2, f.3), (&c.1, c.2, c.3));
+    assert!((f.0.unwrap() - c.0.unwrap()).abs() < 1e-6);
+}
+
+#[test]
+fn a_p_k_hump_between_2_m_s_samples_is_found() {
+    // issue 8: the sweep at 2 m/s gave 75.69 m/s (2B); the first onset is a 1T hump at 58.93 m/s.
+    let wing = pazy_design(&["structure.GJ=5.27", "structure.point_mass.0.mass=0.05075"]);
+    for step in [2.0, 10.0] {
+        let f = analyse(&wing.model, Method::Pk, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
+        assert_eq!(f.mode, "1T");
+        assert!((f.speed_m_s - 58.93).abs() < 0.01, "step {step}: {}", f.speed_m_s);
+    }
+}
+
+#[test]
+fn the_unstable_mode_label_does_not_depend_on_the_step() {
+    // issue 8: 50.26 m/s was "1T" at 1 m/s and "2B" at 5 m/s (SQU).
+    let wing = pazy_design(&["structure.GJ=4.13015811920166", "structure.EI=5.644731079339981", "structure.point_mass.0.mass=0.031918520212173465"]);
+    for step in [0.05, 1.0, 5.0, 10.0] {
+        let f = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
+        assert_eq!(f.mode, "1T", "step {step}");
+        assert!((f.speed_m_s - 50.26).abs() < 0.01, "step {step}: {}", f.speed_m_s);
+    }
+}
+
+#[test]
+fn a_wing_unstable_from_the_first_speed_reports_flutter_there() {
+    let wing = Wing::build(&case("goland", &["wing.sweep_deg=-79.99"]), StripTheory::Sst).unwrap();
+    let s = analyse(&wing.model, Method::Pk, &speeds(1.0, 400.0, 1.0)).unwrap();
+    let f = s.flutter().expect("flutter reported");
+    assert!(f.unstable_at_start && f.speed_m_s == 1.0 && f.mode == "1B");
+    assert!(s.subcritical_damping_ratio.is_none());
+    // Independent check: at 1 m/s some oscillatory root of the lag-state matrix grows.
+    assert!(max_oscillatory_real(&wing.model, Method::Pk.flow(), &[1.0]).unwrap()[0] > 0.0);
+}
+
+#[test]
+fn p_k_and_lag_state_share_every_crossing_and_label() {
+    // §F3/§F4: the two methods have the same zeros of the damping (same rational C).
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for _ in 0..4 {
+        let wing = Wing::build(&random_design("pazy", &mut rng), StripTheory::Sst).unwrap();
+        let grid = speeds(1.0, 150.0, 1.0);
+        let (pk, ss) = (analyse(&wing.model, Method::Pk, &grid).unwrap(), analyse(&wing.model, Method::Ss, &grid).unwrap());
+        assert_eq!(pk.crossings, ss.crossings);
+    }
+}
+
+#[test]
+fn the_margin_does_not_change_with_the_end_of_the_range() {
+    let wing = Wing::build(&case("goland", &[]), StripTheory::Sst).unwrap();
+    let short = analyse(&wing.model, Method::Pk, &speeds(1.0, 200.0, 1.0)).unwrap();
+    let long = analyse(&wing.model, Method::Pk, &speeds(1.0, 400.0, 1.0)).unwrap();
+    let (a, b) = (short.subcritical_damping_ratio.unwrap(), long.subcritical_damping_ratio.unwrap());
+    assert_eq!(a, b);
+    // Below the 137 m/s onset every branch is damped: the margin is positive and below the
+    // last pre-onset damping of the flutter branch.
+    assert!(a > 0.0 && a < 0.05, "{a}");
+}

@@ -82,7 +82,7 @@ fn fake(designs: &Designs) -> impl FnMut(&[usize]) -> Result<Vec<DesignResult>, 
                     crossings: design % 4,
                     first_offset_m_s: None,
                     divergence_speed_m_s: Some(2.0e20 + v[v.len() - 1]),
-                    min_damping_ratio: Some(-0.1 * design as f64),
+                    subcritical_damping_ratio: Some(-0.1 * design as f64),
                     flags,
                     backend: if design % 2 == 0 {
                         Backend::Gpu
@@ -277,7 +277,7 @@ fn dataset_cells_follow_the_contract() {
         header.join(","),
         "design,structure.EI,structure.mass,structure.inertia,flutter_speed_m_s,\
          flutter_frequency_hz,flutter_reduced_frequency,flutter_mode,crossings,first_offset_m_s,\
-         divergence_speed_m_s,min_damping_ratio,flags,backend"
+         divergence_speed_m_s,subcritical_damping_ratio,flags,backend"
     );
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
     let designs = designs(&spec);

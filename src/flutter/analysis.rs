@@ -10,7 +10,7 @@
 
 use super::core::{continue_branches, locate_crossings, Continuation, StabilityParams};
 use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PK};
-use super::track::{BranchSolver, Root};
+use super::track::{BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -113,7 +113,7 @@ pub struct Stability {
     pub tracking_ambiguous: bool,
     /// The most unstable branch at the first analysed speed, when one is unstable there.
     pub unstable_at_start: Option<Crossing>,
-    /// The margin: the least damping ratio `−Re s/|s|` of the oscillatory branches at the
+    /// The margin: the least damping ratio `−Re s/|s|` of the oscillatory roots at the
     /// requested speeds below the first instability (first onset or divergence), over the whole
     /// range when there is none; `None` when unstable at the first speed. It is sampled at the
     /// requested speeds, so compare values computed on the same speed grid.
@@ -135,9 +135,8 @@ pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Sta
     check_speeds(speeds)?;
     let flow = method.flow();
     let state_space = StateSpace::new(model, flow);
-    let envelope = |u: f64| Ok(max_oscillatory_real(model, flow, &[u])?[0]);
     let core = Core { labels: &model.labels, reference_chord_m: model.reference_chord_m, divergence_m_s: divergence_speed(model)? };
-    let mut out = core.assess(&state_space, structural_roots(model), speeds, envelope)?;
+    let mut out = core.assess(&state_space, structural_roots(model), speeds)?;
     if method == Method::Pk {
         core.use_pk_locus(&mut out, &PK { model }, structural_roots(model), speeds)?;
     }
@@ -167,14 +166,9 @@ pub struct Core<'a> {
 impl Core<'_> {
     /// The one stability assessment (§F5, [`super::core`]): branches from `starts` over
     /// `speeds` by `solver`, every crossing, the start-of-range instability, the margin, and the
-    /// tracking-free check against `envelope(U)`, the largest real part of the oscillatory roots.
-    pub fn assess<S: BranchSolver + ?Sized>(
-        &self,
-        solver: &S,
-        starts: Vec<Root>,
-        speeds: &[f64],
-        envelope: impl Fn(f64) -> Result<f64, S::Error>,
-    ) -> Result<Stability, S::Error> {
+    /// tracking-free check against the largest real part of every oscillatory root at the
+    /// samples ([`BranchSolver::extremes`]; skipped for solvers that do not see all roots).
+    pub fn assess<S: BranchSolver + ?Sized>(&self, solver: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<Stability, S::Error> {
         let params = StabilityParams::default();
         let mut continuation = continue_branches(solver, speeds, starts, &params)?;
         let found = locate_crossings(solver, &mut continuation, speeds[0], &params)?;
@@ -194,9 +188,11 @@ impl Core<'_> {
         out.locus = self.locus(&continuation);
         out.unstable_at_start = self.unstable_at_start(&continuation);
         out.subcritical_damping_ratio = self.subcritical_damping_ratio(&continuation, &out);
-        let checked: Vec<f64> = continuation.samples.iter().map(|s| s.speed_m_s).filter(|u| *u >= speeds[0]).collect();
-        let values = checked.iter().map(|&u| envelope(u)).collect::<Result<Vec<f64>, S::Error>>()?;
-        tracking_free_check(&checked, &values, &mut out);
+        let (checked, values): (Vec<f64>, Vec<f64>) =
+            continuation.samples.iter().filter(|s| s.speed_m_s >= speeds[0]).filter_map(|s| Some((s.speed_m_s, s.extremes?.max_real))).unzip();
+        if !checked.is_empty() {
+            tracking_free_check(&checked, &values, &mut out);
+        }
         Ok(out)
     }
 
@@ -248,12 +244,10 @@ impl Core<'_> {
         }
         let onset = out.crossings.iter().find(|c| c.kind == CrossingKind::Onset).map(|c| c.speed_m_s);
         let limit = onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min);
-        continuation
-            .samples
-            .iter()
-            .filter(|s| s.requested && s.speed_m_s < limit)
-            .flat_map(|s| s.roots.iter().flatten())
-            .map(|r| -r.s.re / r.s.norm())
+        let below = continuation.samples.iter().filter(|s| s.requested && s.speed_m_s < limit);
+        below
+            .map(|s| s.extremes.unwrap_or_else(|| Extremes::of(s.roots.iter().flatten().map(|r| r.s))).min_damping_ratio)
+            .filter(|z| z.is_finite())
             .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
     }
 }

@@ -12,7 +12,9 @@
 //! the solver gives `ds/dU`, the linear predictions from both ends miss by at most
 //! [`StabilityParams::max_prediction_error`] `d`; a lost branch (no oscillatory root continues
 //! it) is located the same way. Otherwise the step is halved, down to the floor
-//! `min_step_fraction × U_max`, where it is accepted and an ambiguous pairing is reported.
+//! `min_step_fraction × U_max`, where it is accepted and an ambiguous pairing is reported — except
+//! that a branch whose nearest candidate is still more than `max_move` separations away is
+//! lost there (its root turned real; the candidate is another root).
 //! The pairing is therefore decided on steps over which every root moves little against its
 //! neighbours, whatever the user's speed step.
 //!
@@ -25,7 +27,7 @@
 //! model's maximum (or the midpoint) and both halves are examined, down to the floor. A sign
 //! change of `Re s` between samples is then located by the Illinois iteration on the branch.
 
-use super::track::{refine_crossing, BranchSolver, Root};
+use super::track::{refine_crossing, BranchSolver, Extremes, Root};
 
 /// Separation floor of a root, as a fraction of `|s|` (so that a repeated root does not force
 /// the smallest step everywhere).
@@ -61,6 +63,9 @@ pub struct Sample {
     pub roots: Vec<Option<Root>>,
     /// Whether the speed was asked for (rather than inserted by the core).
     pub requested: bool,
+    /// The extremes over every oscillatory root there, tracked or not, where the solver sees
+    /// them all ([`BranchSolver::extremes`]).
+    pub extremes: Option<Extremes>,
 }
 
 /// Branches followed over speed.
@@ -105,13 +110,16 @@ pub fn continue_branches<S: BranchSolver + ?Sized>(
     for &target in speeds {
         let mut u = target;
         loop {
-            let next = solver.follow_all(u, &prev)?;
+            let mut next = solver.follow_all(u, &prev)?;
             budget = budget.saturating_sub(1);
             out.budget_exhausted |= budget == 0;
             let forced = u - prev_u <= floor || budget == 0;
             if !forced && !step_is_good(&prev, &next, u - prev_u, params) {
                 u = 0.5 * (prev_u + u);
                 continue;
+            }
+            if forced {
+                drop_jumps(&prev, &mut next, params);
             }
             for (b, found) in next.iter().enumerate() {
                 match found {
@@ -121,7 +129,8 @@ pub fn continue_branches<S: BranchSolver + ?Sized>(
                 }
             }
             prev = next.into_iter().map(|f| f.map(|(r, _)| r)).collect();
-            out.samples.push(Sample { speed_m_s: u, roots: prev.clone(), requested: u == target });
+            let extremes = solver.extremes(u)?;
+            out.samples.push(Sample { speed_m_s: u, roots: prev.clone(), requested: u == target, extremes });
             prev_u = u;
             if u == target {
                 break;
@@ -198,6 +207,20 @@ fn step_is_good(prev: &[Option<Root>], next: &[Option<(Root, bool)>], h: f64, pa
     })
 }
 
+/// At the smallest step a branch whose best candidate is still far away (more than
+/// `max_move` separations) has no continuation: its root left the oscillatory set (it turned
+/// real) and another root happens to be nearest. The branch is lost there, never continued
+/// onto that other root.
+fn drop_jumps(prev: &[Option<Root>], next: &mut [Option<(Root, bool)>], params: &StabilityParams) {
+    for (b, found) in next.iter_mut().enumerate() {
+        if let (Some(p), Some((r, _))) = (&prev[b], &*found) {
+            if (r.s - p.s).norm() > params.max_move * separation(prev, b, p) {
+                *found = None;
+            }
+        }
+    }
+}
+
 /// Distance from branch `b`'s root `p` to the nearest other root (its conjugate included),
 /// at least [`MIN_SEPARATION_FRACTION`] `|s|`.
 fn separation(roots: &[Option<Root>], b: usize, p: &Root) -> f64 {
@@ -225,7 +248,7 @@ fn search_interval<S: BranchSolver + ?Sized>(
     let Some(t) = probe else { return Ok(budget) };
     let u = a.speed_m_s + t * h;
     let roots = solver.follow_all(u, &a.roots)?.into_iter().map(|f| f.map(|(r, _)| r)).collect();
-    let mid = Sample { speed_m_s: u, roots, requested: false };
+    let mid = Sample { speed_m_s: u, roots, requested: false, extremes: solver.extremes(u)? };
     budget = search_interval(solver, a, &mid, floor, budget - 1, inserted)?;
     inserted.push(mid.clone());
     search_interval(solver, &mid, c, floor, budget, inserted)

@@ -14,7 +14,7 @@ pub use analysis::{
 };
 pub use model::{reference_frequency, Flow, LiftDeficiency, ModalModel, OSCILLATORY_FRACTION};
 pub use solvers::{divergence_speed, state_eigenvalues, state_roots, structural_roots, StateSpace, PK};
-pub use track::{illinois, refine_crossing, BracketEnd, BranchSolver, Root};
+pub use track::{illinois, refine_crossing, BracketEnd, BranchSolver, Extremes, Root};
 
 /// Failures of the stability solvers.
 #[derive(Debug, thiserror::Error)]

@@ -2,7 +2,7 @@
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
 use super::eigen::{complexify, eigenpairs_above, eigenvalues, eigenvector, real_eigenvalues, C64};
-use super::track::{assign_exclusive, best_match, BranchSolver, Root};
+use super::track::{assign_exclusive, best_match, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
@@ -99,6 +99,10 @@ impl BranchSolver for StateSpace<'_> {
 
     fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, FlutterError> {
         Ok(assign_exclusive(seeds, &self.oscillatory_roots(speed_m_s)?))
+    }
+
+    fn extremes(&self, speed_m_s: f64) -> Result<Option<Extremes>, FlutterError> {
+        Ok(Some(Extremes::of(self.oscillatory_roots(speed_m_s)?.iter().map(|r| r.s))))
     }
 }
 

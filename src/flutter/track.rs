@@ -34,6 +34,32 @@ pub trait BranchSolver {
     fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, Self::Error> {
         seeds.iter().map(|s| s.as_ref().map_or(Ok(None), |seed| self.follow(speed_m_s, seed))).collect()
     }
+
+    /// The extremes over every oscillatory root at `speed_m_s`, tracked or not (the
+    /// tracking-free check of §F5 and the margin), for solvers that see all roots at once;
+    /// `None` otherwise.
+    fn extremes(&self, _speed_m_s: f64) -> Result<Option<Extremes>, Self::Error> {
+        Ok(None)
+    }
+}
+
+/// Extremes over every oscillatory root at one speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extremes {
+    /// The largest `Re s` [1/s] (`−∞` without oscillatory roots).
+    pub max_real: f64,
+    /// The least damping ratio `−Re s/|s|` (`+∞` without oscillatory roots).
+    pub min_damping_ratio: f64,
+}
+
+impl Extremes {
+    /// The extremes of `roots`.
+    pub fn of(roots: impl IntoIterator<Item = C64>) -> Extremes {
+        roots.into_iter().fold(Extremes { max_real: f64::NEG_INFINITY, min_damping_ratio: f64::INFINITY }, |e, s| Extremes {
+            max_real: e.max_real.max(s.re),
+            min_damping_ratio: e.min_damping_ratio.min(-s.re / s.norm()),
+        })
+    }
 }
 
 /// Two candidates whose pairing scores differ by less than this, for a seed whose best MAC is

@@ -7,7 +7,7 @@
 use super::{StaticBasis, StaticProblem, StaticResponse};
 use crate::aero::modal_model;
 use crate::flutter::{
-    check_speeds, max_oscillatory_real, structural_roots, BranchSolver, Core, LocusPoint, Method, Root, Stability, StateSpace, PK,
+    check_speeds, structural_roots, Extremes, BranchSolver, Core, LocusPoint, Method, Root, Stability, StateSpace, PK,
 };
 use crate::structure::{BarChain, ModeSolver, Modes};
 use crate::{Error, Wing};
@@ -247,6 +247,11 @@ impl BranchSolver for QuasiLinearSolver<'_, '_> {
             _ => StateSpace::new(&m.model, self.method.flow()).follow_all(speed_m_s, seeds)?,
         })
     }
+
+    fn extremes(&self, speed_m_s: f64) -> Result<Option<Extremes>, Error> {
+        let m = self.ql.model_at(speed_m_s)?;
+        Ok(StateSpace::new(&m.model, self.method.flow()).extremes(speed_m_s)?)
+    }
 }
 
 /// Quasi-linear flutter (§N, §V row V9): every mode followed over `speeds` (ascending, > 0)
@@ -256,7 +261,6 @@ impl BranchSolver for QuasiLinearSolver<'_, '_> {
 /// vanishes and the result is the linear analysis.
 pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) -> Result<QuasiLinearResult, Error> {
     check_speeds(speeds)?;
-    let flow = method.flow();
     let divergence = match ql.options.static_basis {
         StaticBasis::Full => ql.problem.divergence_m_s,
         StaticBasis::Modal => crate::flutter::divergence_speed(&ql.wing.model)?,
@@ -268,8 +272,7 @@ pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) ->
     let base = &ql.wing.model;
     let solver = QuasiLinearSolver { ql, method: if method == Method::Pk { Method::Ss } else { method } };
     let core = Core { labels: &base.labels, reference_chord_m: base.reference_chord_m, divergence_m_s: divergence };
-    let envelope = |u: f64| Ok(max_oscillatory_real(&ql.model_at(u)?.model, flow, &[u])?[0]);
-    let mut out: Stability = core.assess(&solver, structural_roots(base), &kept, envelope)?;
+    let mut out: Stability = core.assess(&solver, structural_roots(base), &kept)?;
     if method == Method::Pk {
         core.use_pk_locus(&mut out, &QuasiLinearSolver { ql, method }, structural_roots(base), &kept)?;
     }

@@ -22,6 +22,13 @@ use std::sync::{Arc, Mutex};
 /// hidden between two screened speeds would need a branch to lose 5 % of critical damping and
 /// regain it within one speed step. Everything else goes to the stability core.
 pub const SCREEN_CLEAR_DAMPING_RATIO: f64 = 0.05;
+/// The stability core's base grid in a sweep: every k-th swept speed (and the last), spaced by
+/// at most this much, with at least [`CORE_BASE_SAMPLES`] speeds. The core refines where roots
+/// move, pairings are ambiguous or a zero could hide, so its answer does not depend on the base
+/// step (tests/stability.rs checks steps up to 10 m/s against a 0.05 m/s grid).
+pub const CORE_BASE_STEP_M_S: f64 = 10.0;
+/// Fewest speeds of the core's base grid in a sweep (when the swept speeds have that many).
+pub const CORE_BASE_SAMPLES: usize = 20;
 /// A flutter speed that moves by more than this fraction with twice the modes is unconverged.
 pub const MODAL_CONVERGENCE_TOLERANCE: f64 = 0.02;
 
@@ -33,6 +40,7 @@ pub struct Evaluator<'a> {
     theory: StripTheory,
     method: Method,
     speeds: Vec<f64>,
+    core_speeds: Vec<f64>,
     check_every: Option<usize>,
     modes: Mutex<HashMap<String, Arc<(BarChain, Modes)>>>,
     scalings: Mutex<HashMap<String, Arc<Scaling>>>,
@@ -65,12 +73,14 @@ impl<'a> Evaluator<'a> {
             FlowModel::Squ => Method::P,
         };
         let checks = spec.check_modes(designs.len());
+        let speeds = spec.speeds().speeds_m_s();
         Ok(Evaluator {
             base,
             designs,
             theory,
             method,
-            speeds: spec.speeds().speeds_m_s(),
+            core_speeds: core_base_grid(&speeds),
+            speeds,
             check_every: (checks > 0).then(|| designs.len() / checks),
             modes: Mutex::new(HashMap::new()),
             scalings: Mutex::new(HashMap::new()),
@@ -178,9 +188,10 @@ impl<'a> Evaluator<'a> {
         if !(summary.suspicious || summary.unconverged) {
             row.flags.push(Flag::ScreenOnly);
         } else {
-            let stability = analyse(model, self.method, &self.speeds).map_err(|e| design_error(index, e.into()))?;
+            let stability = analyse(model, self.method, &self.core_speeds).map_err(|e| design_error(index, e.into()))?;
             row.flags.push(Flag::Refined);
             fill_row(&mut row, &stability);
+            row.subcritical_damping_ratio = subcritical_damping_ratio(points, &self.speeds, &stability);
         }
         if self.check_every.is_some_and(|every| every > 0 && index % every == 0) {
             row.flags.push(Flag::ModesChecked);
@@ -199,7 +210,7 @@ impl<'a> Evaluator<'a> {
         let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
         let scaling = self.scaling(&case, &structure.0).map_err(|e| design_error(index, e))?;
         let model = modal_model(&case, &structure.0, &structure.1, &scaling);
-        let wide = analyse(&model, self.method, &self.speeds).map_err(|e| design_error(index, e.into()))?;
+        let wide = analyse(&model, self.method, &self.core_speeds).map_err(|e| design_error(index, e.into()))?;
         Ok(match (row.flutter_speed_m_s, wide.flutter()) {
             (Some(u), Some(f)) => (f.speed_m_s - u).abs() > MODAL_CONVERGENCE_TOLERANCE * u || row.flutter_mode.as_deref() != Some(f.mode.as_str()),
             (None, None) => false,
@@ -208,10 +219,40 @@ impl<'a> Evaluator<'a> {
     }
 }
 
+/// Every k-th of `speeds` and the last one ([`CORE_BASE_STEP_M_S`], [`CORE_BASE_SAMPLES`]).
+fn core_base_grid(speeds: &[f64]) -> Vec<f64> {
+    let step = speeds.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    let by_step = (CORE_BASE_STEP_M_S / step).floor() as usize;
+    let k = by_step.min(speeds.len() / CORE_BASE_SAMPLES).max(1);
+    let mut grid: Vec<f64> = speeds.iter().copied().step_by(k).collect();
+    if let (Some(&last), Some(&end)) = (grid.last(), speeds.last()) {
+        if last != end {
+            grid.push(end);
+        }
+    }
+    grid
+}
+
+/// The margin on the swept speeds (the definition of [`Stability::subcritical_damping_ratio`],
+/// from the screen's points): the least damping ratio of the oscillatory roots below the first
+/// onset and divergence.
+fn subcritical_damping_ratio(points: &[ScreenPoint], speeds: &[f64], stability: &Stability) -> Option<f64> {
+    if stability.unstable_at_start.is_some() {
+        return None;
+    }
+    let onset = stability.crossings.iter().find(|c| c.kind == crate::flutter::CrossingKind::Onset).map(|c| c.speed_m_s);
+    let limit = onset.into_iter().chain(stability.divergence_m_s).fold(f64::INFINITY, f64::min);
+    points
+        .iter()
+        .zip(speeds)
+        .filter(|(p, u)| **u < limit && p.min_damping_ratio.is_finite())
+        .map(|(p, _)| p.min_damping_ratio)
+        .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
+}
+
 /// The flutter columns of a row from the stability core's result.
 fn fill_row(row: &mut DesignResult, stability: &Stability) {
     row.crossings = stability.crossings.len();
-    row.subcritical_damping_ratio = stability.subcritical_damping_ratio;
     if stability.tracking_ambiguous {
         row.flags.push(Flag::TrackingAmbiguous);
     }

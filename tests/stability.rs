@@ -163,3 +163,64 @@ fn the_margin_does_not_change_with_the_end_of_the_range() {
     // last pre-onset damping of the flutter branch.
     assert!(a > 0.0 && a < 0.05, "{a}");
 }
+
+/// A sweep spec over Pazy's GJ and tip mass (a grid that crosses hump and mode-switch
+/// designs), with `extra` lines, written into `dir`.
+fn pazy_spec(dir: &std::path::Path, flow: &str, step: f64, extra: &str) -> barchain::sweep::SweepSpec {
+    let case = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("cases/pazy.toml");
+    let text = format!(
+        "case = {case:?}\naero = \"sst\"\nflow = \"{flow}\"\nspeeds = {{ from = 1.0, to = 150.0, step = {step} }}\nsampling = \"grid\"\n{extra}\n\
+         [[axis]]\nparam = \"structure.GJ\"\nvalues = [4.13, 4.65, 5.27, 6.0]\n\n\
+         [[axis]]\nparam = \"structure.point_mass.0.mass\"\nvalues = [0.029, 0.05075, 0.066]\n"
+    );
+    let path = dir.join(format!("pazy_{flow}.toml"));
+    std::fs::write(&path, text).unwrap();
+    barchain::sweep::SweepSpec::load(&path).unwrap()
+}
+
+fn evaluate_all(spec: &barchain::sweep::SweepSpec) -> (Case, barchain::sweep::Designs, Vec<barchain::sweep::DesignResult>) {
+    let base_case = Case::load(spec.case_path()).unwrap();
+    let base = spec.validate_fields(|f| base_case.get(f).map_err(|e| e.to_string())).unwrap();
+    let designs = barchain::sweep::Designs::new(spec, &base).unwrap();
+    let evaluator = barchain::sweep::engine::Evaluator::new(spec, base_case.clone(), &designs).unwrap();
+    let all: Vec<usize> = (0..designs.len()).collect();
+    let rows = evaluator.evaluate_cpu(&all).unwrap();
+    (base_case, designs, rows)
+}
+
+#[test]
+fn a_sweep_row_equals_the_fine_grid_flutter_analysis_of_its_design() {
+    let dir = tempfile::tempdir().unwrap();
+    for (flow, method) in [("unsteady", Method::Pk), ("squ", Method::P)] {
+        let spec = pazy_spec(dir.path(), flow, 5.0, "check_modes = 0");
+        let (base, designs, rows) = evaluate_all(&spec);
+        let mut humps = 0;
+        for row in &rows {
+            let c = barchain::sweep::engine::design_case(&base, &designs, row.design).unwrap();
+            let wing = Wing::build(&c, StripTheory::Sst).unwrap();
+            let fine = analyse(&wing.model, method, &speeds(1.0, 150.0, 0.05)).unwrap();
+            let f = fine.flutter().unwrap();
+            let what = format!("{flow} design {}", row.design);
+            assert_eq!(row.flutter_mode.as_deref(), Some(f.mode.as_str()), "{what}");
+            assert_eq!(row.crossings, fine.crossings.len(), "{what}");
+            assert!((row.flutter_speed_m_s.unwrap() - f.speed_m_s).abs() <= 1e-3 * f.speed_m_s, "{what}");
+            humps += usize::from(fine.crossings.len() > 1);
+        }
+        assert!(humps >= 3, "the grid crosses hump designs ({flow}: {humps})");
+    }
+}
+
+#[test]
+fn a_sweep_checks_modal_convergence_and_finds_pazy_sst_unconverged() {
+    // §V: Pazy SST with 3 modes flutters at 84.5 m/s (2B), with 6 at 68.8 m/s (1T).
+    let dir = tempfile::tempdir().unwrap();
+    let spec = pazy_spec(dir.path(), "unsteady", 5.0, "check_modes = 12");
+    let (_, _, rows) = evaluate_all(&spec);
+    let checked = rows.iter().filter(|r| r.flags.contains(&barchain::sweep::Flag::ModesChecked)).count();
+    let unconverged = rows.iter().filter(|r| r.flags.contains(&barchain::sweep::Flag::ModesUnconverged)).count();
+    assert_eq!(checked, 12);
+    assert!(unconverged > 0, "some Pazy SST design moves with twice the modes");
+    assert_eq!(spec.check_modes(10_000), 12);
+    let default = pazy_spec(dir.path(), "squ", 5.0, "");
+    assert_eq!((default.check_modes(12), default.check_modes(10_000)), (5, 100));
+}

@@ -292,6 +292,13 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     manifest.timings_s.insert("total".into(), started.elapsed().as_secs_f64());
     let manifest = writer.finish(manifest)?;
     let plot = sweep::write_summary_plot(&out, &spec)?;
+    let counts = &manifest.counts;
+    if counts.modes_unconverged > 0 {
+        eprintln!(
+            "warning: modal convergence: {} of {} designs re-run with twice the modes moved their flutter speed by more than 2 % or changed mode (flag modes_unconverged); retain more modes (analysis.modes)",
+            counts.modes_unconverged, counts.modes_checked
+        );
+    }
     eprintln!(
         "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backend {} — {:.2} s; plot {}",
         out.display(), manifest.counts.designs, summary.evaluated, summary.already_done,

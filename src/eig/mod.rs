@@ -22,7 +22,7 @@ mod vector;
 use nalgebra::{Complex, DMatrix};
 use thiserror::Error;
 
-pub use vector::eigenvector;
+pub use vector::{eigenvector, eigenvector_pair};
 
 /// Why an eigenvalue computation failed.
 #[derive(Clone, Debug, Error, PartialEq)]

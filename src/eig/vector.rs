@@ -24,6 +24,22 @@ const RESIDUAL_TOL: f64 = 1e-6;
 /// Returns `None` for a non-square or non-finite input, or when no start vector reaches the
 /// residual `1e-6 ‖A‖₁` within the step cap (i.e. `lambda` is not an eigenvalue of `a`).
 pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+    let (lu, norm) = factor(a, lambda)?;
+    iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))
+}
+
+/// The right eigenvector `v` of `a` for `lambda` and the right eigenvector `u` of `aᵀ` for the
+/// same `lambda` (the conjugate of the left eigenvector: `uᵀ a = λ uᵀ`), from one factorisation
+/// of `a − λ I`, as in [`eigenvector`]. The left one is `None` when it does not converge.
+pub fn eigenvector_pair(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
+    let (lu, norm) = factor(a, lambda)?;
+    let right = iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))?;
+    let left = iterate(&lu, norm, |v| residual(a, lambda, v, true), |v| lu.solve_transposed(v));
+    Some((right, left))
+}
+
+/// `A − λ I` factored, with the norm `max(‖A‖₁, |λ|)` that scales the tolerances.
+fn factor(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
     let n = a.nrows();
     if n == 0 || a.ncols() != n || !lambda.re.is_finite() || !lambda.im.is_finite() {
         return None;
@@ -35,24 +51,46 @@ pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Com
         .map(|j| a.column(j).iter().map(|v| v.abs()).sum::<f64>())
         .fold(lambda.norm(), f64::max)
         .max(f64::MIN_POSITIVE);
-    let lu = ShiftedLu::new(a, lambda, f64::EPSILON * norm);
-    let a_complex = a.map(|x| Complex::new(x, 0.0));
+    Some((ShiftedLu::new(a, lambda, f64::EPSILON * norm), norm))
+}
+
+/// Inverse iteration with `solve` from each start vector until `residual` is small.
+fn iterate(
+    lu: &ShiftedLu,
+    norm: f64,
+    residual: impl Fn(&DVector<Complex<f64>>) -> f64,
+    solve: impl Fn(&DVector<Complex<f64>>) -> DVector<Complex<f64>>,
+) -> Option<DVector<Complex<f64>>> {
     for start in 0..MAX_STARTS {
-        let mut v = start_vector(n, start);
+        let mut v = start_vector(lu.n, start);
         for _ in 0..MAX_STEPS {
-            let w = lu.solve(&v);
+            let w = solve(&v);
             let w_norm = w.norm();
             if !w_norm.is_finite() || w_norm == 0.0 {
                 break;
             }
             v = w / Complex::new(w_norm, 0.0);
-            let residual = (&a_complex * &v - &v * lambda).norm();
-            if residual <= RESIDUAL_TOL * norm {
+            if residual(&v) <= RESIDUAL_TOL * norm {
                 return Some(fix_phase(v));
             }
         }
     }
     None
+}
+
+/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for a real `A` and a complex `v`.
+fn residual(a: &DMatrix<f64>, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
+    let n = a.nrows();
+    (0..n)
+        .map(|i| {
+            let mut sum = -lambda * v[i];
+            for j in 0..n {
+                sum += v[j] * if transposed { a[(j, i)] } else { a[(i, j)] };
+            }
+            sum.norm_sqr()
+        })
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Deterministic, mutually independent start vectors.
@@ -133,6 +171,31 @@ impl ShiftedLu {
                 x[i] = x[i] - u * x[j];
             }
             x[i] /= self.lu[i * n + i];
+        }
+        DVector::from_vec(x)
+    }
+
+    /// Solves `(A − λI)ᵀ x = b` with the same factors: `P(A − λI) = LU`, so
+    /// `(A − λI)ᵀ = Uᵀ Lᵀ P` (forward with `Uᵀ`, back with `Lᵀ`, then undo the permutation).
+    fn solve_transposed(&self, b: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+        let n = self.n;
+        let mut y: Vec<Complex<f64>> = b.iter().copied().collect();
+        for i in 0..n {
+            for j in 0..i {
+                let u = self.lu[j * n + i];
+                y[i] = y[i] - u * y[j];
+            }
+            y[i] /= self.lu[i * n + i];
+        }
+        for i in (0..n).rev() {
+            for j in i + 1..n {
+                let l = self.lu[j * n + i];
+                y[i] = y[i] - l * y[j];
+            }
+        }
+        let mut x = vec![Complex::new(0.0, 0.0); n];
+        for (k, &p) in self.perm.iter().enumerate() {
+            x[p] = y[k];
         }
         DVector::from_vec(x)
     }

@@ -37,14 +37,13 @@ pub fn state_roots(model: &ModalModel, flow: Flow, speed_m_s: f64) -> Result<Vec
 /// eigenvector of `Aᵀ` for the same `s` (the conjugate of the left eigenvector of the real `A`).
 fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
     let a = model.state_matrix(flow, speed_m_s).ok_or(FlutterError::SingularMass)?;
-    let at = a.transpose();
     let da = complexify(&derivative.at(speed_m_s));
     let n = model.n_modes();
     let tol = model.oscillatory_threshold_rad_s();
     let mut roots = Vec::new();
     for s in real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol) {
-        let v = crate::eig::eigenvector(&a, s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
-        let slope = crate::eig::eigenvector(&at, s).and_then(|u| {
+        let (v, u) = crate::eig::eigenvector_pair(&a, s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
+        let slope = u.and_then(|u| {
             let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);
             let slope = num[(0, 0)] / den[(0, 0)];
             (den[(0, 0)].norm() > 1e-8 && slope.re.is_finite() && slope.im.is_finite()).then_some(slope)

@@ -289,6 +289,15 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     let summary = sweep::run_sweep(&mut writer, &options, |chunk| backend.evaluate(&evaluator, chunk))?;
     let mut manifest = Manifest::new(&spec, backend.name(), backend.adapter())?;
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
+    manifest.timings_s.insert("write".into(), summary.write_s);
+    for (phase, seconds) in evaluator.times.seconds() {
+        manifest.timings_s.insert(phase.into(), seconds);
+    }
+    let (eigenproblems, core_designs) = evaluator.times.counts();
+    let wall = summary.elapsed_s.max(f64::MIN_POSITIVE);
+    manifest.throughput.insert("designs_per_s".into(), summary.evaluated as f64 / wall);
+    manifest.throughput.insert("screen_eigenproblems_per_s".into(), eigenproblems as f64 / wall);
+    manifest.throughput.insert("core_designs".into(), core_designs as f64);
     manifest.timings_s.insert("total".into(), started.elapsed().as_secs_f64());
     let manifest = writer.finish(manifest)?;
     let plot = sweep::write_summary_plot(&out, &spec)?;

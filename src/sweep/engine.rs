@@ -14,8 +14,10 @@ use crate::case::{Case, SweepRoot};
 use crate::flutter::{analyse, divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::structure::{BarChain, ModeSolver, Modes};
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use super::cache::BoundedCache;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
 
 /// A design is left to the screen (flag `screen_only`) only when no oscillatory root is
 /// unstable at any screened speed and every one is damped by at least this ratio: a crossing
@@ -42,8 +44,38 @@ pub struct Evaluator<'a> {
     speeds: Vec<f64>,
     core_speeds: Vec<f64>,
     check_every: Option<usize>,
-    modes: Mutex<HashMap<String, Arc<(BarChain, Modes)>>>,
-    scalings: Mutex<HashMap<String, Arc<Scaling>>>,
+    modes: BoundedCache<String, (BarChain, Modes)>,
+    scalings: BoundedCache<String, Scaling>,
+    /// Where the time went.
+    pub times: PhaseTimes,
+}
+
+/// Time spent per phase by all workers together (CPU seconds, so they can exceed the wall
+/// time on several cores), and the work done: the manifest's throughput figures.
+#[derive(Default, Debug)]
+pub struct PhaseTimes {
+    modes_ns: AtomicU64,
+    screen_ns: AtomicU64,
+    core_ns: AtomicU64,
+    screen_eigenproblems: AtomicU64,
+    core_designs: AtomicU64,
+}
+
+impl PhaseTimes {
+    fn add(counter: &AtomicU64, since: Instant) {
+        counter.fetch_add(since.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    }
+
+    /// `(phase, CPU seconds)` for modes (with the modal model), screen and stability core.
+    pub fn seconds(&self) -> [(&'static str, f64); 3] {
+        let s = |c: &AtomicU64| c.load(Ordering::Relaxed) as f64 * 1e-9;
+        [("modes", s(&self.modes_ns)), ("screen", s(&self.screen_ns)), ("refine", s(&self.core_ns))]
+    }
+
+    /// Screen eigenproblems solved and designs analysed by the stability core.
+    pub fn counts(&self) -> (u64, u64) {
+        (self.screen_eigenproblems.load(Ordering::Relaxed), self.core_designs.load(Ordering::Relaxed))
+    }
 }
 
 /// What the screen says of one design.
@@ -82,13 +114,21 @@ impl<'a> Evaluator<'a> {
             core_speeds: core_base_grid(&speeds),
             speeds,
             check_every: (checks > 0).then(|| designs.len() / checks),
-            modes: Mutex::new(HashMap::new()),
-            scalings: Mutex::new(HashMap::new()),
+            modes: BoundedCache::default(),
+            scalings: BoundedCache::default(),
+            times: PhaseTimes::default(),
         })
     }
 
     /// The modal model of one design (§F1), reusing cached modes and scalings.
     pub fn model(&self, index: usize) -> Result<ModalModel, SweepError> {
+        let started = Instant::now();
+        let model = self.build_model(index);
+        PhaseTimes::add(&self.times.modes_ns, started);
+        model
+    }
+
+    fn build_model(&self, index: usize) -> Result<ModalModel, SweepError> {
         let case = design_case(&self.base, self.designs, index)?;
         let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
         let (chain, modes) = (&structure.0, &structure.1);
@@ -102,25 +142,26 @@ impl<'a> Evaluator<'a> {
             "{:?}|{}|{}|{torsion_sweep}|{}|{}",
             case.structure, case.wing.semi_span, case.wing.chord, case.analysis.segments, case.analysis.modes
         );
-        if let Some(hit) = lock(&self.modes).get(&key) {
-            return Ok(hit.clone());
-        }
-        let chain = BarChain::from_case(case, case.analysis.segments);
-        let modes = Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?;
-        let value = Arc::new((chain, modes));
-        lock(&self.modes).insert(key, value.clone());
-        Ok(value)
+        self.modes.get_or_try_insert(key, || {
+            let chain = BarChain::from_case(case, case.analysis.segments);
+            let modes = Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?;
+            Ok((chain, modes))
+        })
     }
 
     fn scaling(&self, case: &Case, chain: &BarChain) -> Result<Arc<Scaling>, crate::Error> {
         let key = format!("{:?}|{:?}|{:?}|{}", case.wing, case.aero, self.theory, chain.len());
-        if let Some(hit) = lock(&self.scalings).get(&key) {
-            return Ok(hit.clone());
-        }
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
-        let value = Arc::new(Scaling::for_case(case, self.theory, &y_mid)?);
-        lock(&self.scalings).insert(key, value.clone());
-        Ok(value)
+        self.scalings.get_or_try_insert(key, || Ok(Scaling::for_case(case, self.theory, &y_mid)?))
+    }
+
+    /// The f64 CPU screen of one design on the sweep's speeds.
+    fn screen_cpu(&self, model: &ModalModel) -> Vec<ScreenPoint> {
+        let started = Instant::now();
+        let points = screen::screen_cpu(model, self.flow(), &self.speeds);
+        PhaseTimes::add(&self.times.screen_ns, started);
+        self.times.screen_eigenproblems.fetch_add(points.len() as u64, Ordering::Relaxed);
+        points
     }
 
     /// The airload the screen and the core solve.
@@ -134,7 +175,7 @@ impl<'a> Evaluator<'a> {
             .par_iter()
             .map(|&i| {
                 let model = self.model(i)?;
-                let points = screen::screen_cpu(&model, self.flow(), &self.speeds);
+                let points = self.screen_cpu(&model);
                 self.finish(i, &model, &points, Backend::Cpu)
             })
             .collect()
@@ -151,7 +192,10 @@ impl<'a> Evaluator<'a> {
             .zip(&models)
             .map(|(&i, m)| screen::PackedModel::new(m, self.flow()).map_err(|e| SweepError::Evaluator { message: format!("design {i}: {e}") }))
             .collect::<Result<Vec<_>, _>>()?;
+        let started = Instant::now();
         let points = gpu.screen(&packed, &self.speeds).map_err(|e| SweepError::Evaluator { message: format!("GPU screen: {e}") })?;
+        PhaseTimes::add(&self.times.screen_ns, started);
+        self.times.screen_eigenproblems.fetch_add(points.len() as u64, Ordering::Relaxed);
         let per_design = self.speeds.len();
         indices
             .par_iter()
@@ -170,7 +214,7 @@ impl<'a> Evaluator<'a> {
         if summary.unconverged && backend == Backend::Gpu {
             // A GPU point whose QR hit its cap: screen this design again in f64 on the CPU.
             flags.push(Flag::GpuUnconverged);
-            summary = summarise(&screen::screen_cpu(model, self.flow(), &self.speeds), &self.speeds, divergence);
+            summary = summarise(&self.screen_cpu(model), &self.speeds, divergence);
         }
         let mut row = DesignResult {
             design: index,
@@ -188,7 +232,11 @@ impl<'a> Evaluator<'a> {
         if !(summary.suspicious || summary.unconverged) {
             row.flags.push(Flag::ScreenOnly);
         } else {
-            let stability = analyse(model, self.method, &self.core_speeds).map_err(|e| design_error(index, e.into()))?;
+            let started = Instant::now();
+            let stability = analyse(model, self.method, &self.core_speeds).map_err(|e| design_error(index, e.into()));
+            PhaseTimes::add(&self.times.core_ns, started);
+            self.times.core_designs.fetch_add(1, Ordering::Relaxed);
+            let stability = stability?;
             row.flags.push(Flag::Refined);
             fill_row(&mut row, &stability);
             row.subcritical_damping_ratio = subcritical_damping_ratio(points, &self.speeds, &stability);
@@ -269,10 +317,6 @@ fn fill_row(row: &mut DesignResult, stability: &Stability) {
         .iter()
         .find(|c| c.speed_m_s > flutter.speed_m_s && c.kind == crate::flutter::CrossingKind::Offset)
         .map(|c| c.speed_m_s);
-}
-
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 fn design_error(index: usize, e: crate::Error) -> SweepError {

@@ -62,8 +62,13 @@ pub struct Manifest {
     pub shard: Shard,
     /// Row counts, filled in by [`super::DatasetWriter::finish`] (or the merge).
     pub counts: Counts,
-    /// Wall-clock timings by phase, seconds (e.g. `total`, `screen`, `refine`).
+    /// Timings by phase, seconds: `total` and `evaluate` (wall clock), `write` (wall clock of
+    /// the chunk writes), `modes`, `screen`, `refine` (CPU seconds of all workers together).
     pub timings_s: BTreeMap<String, f64>,
+    /// Rates of this run: `designs_per_s` and `screen_eigenproblems_per_s` (over the wall time of
+    /// the evaluation), `core_designs` (designs analysed by the stability core).
+    #[serde(default)]
+    pub throughput: BTreeMap<String, f64>,
 }
 
 impl Manifest {
@@ -84,6 +89,7 @@ impl Manifest {
             shard: Shard::WHOLE,
             counts: Counts::default(),
             timings_s: BTreeMap::new(),
+            throughput: BTreeMap::new(),
         })
     }
 

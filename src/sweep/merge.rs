@@ -288,6 +288,9 @@ fn merged_manifest(parts: &[Part], rows: usize) -> Manifest {
         modes_checked: parts.iter().map(|p| p.manifest.counts.modes_checked).sum(),
         modes_unconverged: parts.iter().map(|p| p.manifest.counts.modes_unconverged).sum(),
     };
+    // Rates over the summed evaluation time of the parts (machine time, like the timings).
+    let evaluate = timings.get("evaluate").copied().unwrap_or(0.0).max(f64::MIN_POSITIVE);
+    manifest.throughput = BTreeMap::from([("designs_per_s".to_string(), rows as f64 / evaluate)]);
     manifest.timings_s = timings;
     manifest
 }

@@ -7,6 +7,7 @@
 //! display, and takes the physics as a closure, so that all of that is testable with a fake
 //! evaluator.
 
+pub mod cache;
 pub mod dataset;
 pub mod designs;
 pub mod engine;
@@ -128,6 +129,8 @@ pub struct RunSummary {
     pub already_done: usize,
     /// Wall-clock time of this call, seconds.
     pub elapsed_s: f64,
+    /// Wall-clock time spent writing chunks (append, fsync, sidecar), seconds.
+    pub write_s: f64,
 }
 
 /// Evaluates every design of the writer's shard that is not written yet, `chunk_size` designs at a
@@ -158,6 +161,7 @@ where
     let progress = progress_bar(total, already_done, options.quiet);
     let mut pending = writer.pending_designs();
     let mut evaluated = 0;
+    let mut write_s = 0.0;
     loop {
         let chunk: Vec<usize> = pending.by_ref().take(options.chunk_size).collect();
         if chunk.is_empty() {
@@ -165,7 +169,9 @@ where
         }
         let rows = evaluate(&chunk)?;
         check_rows(&chunk, &rows)?;
+        let writing = Instant::now();
         writer.write_chunk(&rows)?;
+        write_s += writing.elapsed().as_secs_f64();
         evaluated += chunk.len();
         progress.inc(chunk.len() as u64);
     }
@@ -174,6 +180,7 @@ where
         evaluated,
         already_done,
         elapsed_s: started.elapsed().as_secs_f64(),
+        write_s,
     })
 }
 

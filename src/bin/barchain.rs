@@ -11,6 +11,8 @@ use std::process::ExitCode;
 
 #[path = "../cli/static_section.rs"]
 mod static_section;
+#[path = "../cli/slurm.rs"]
+mod slurm;
 
 const CASE_HELP: &str = "\
 CASE FILE (TOML; chord fractions from the leading edge, SI units):
@@ -103,6 +105,20 @@ struct SweepArgs {
     /// Designs per chunk (the unit written at once, and the most a kill can lose).
     #[arg(long, default_value_t = 256)]
     chunk: usize,
+    /// Skip the summary plot (the SLURM array tasks do; their merge job draws it).
+    #[arg(long)]
+    no_plot: bool,
+    /// Write the sweep as a SLURM array job of N tasks (shard I/N into OUT.part-I-of-N) plus a
+    /// merge job into OUT that waits for them (afterok): scripts in OUT.slurm/. See README.
+    #[arg(long, value_name = "N", conflicts_with_all = ["shard", "resume"])]
+    slurm: Option<usize>,
+    /// With --slurm: an sbatch option for the jobs (time=02:00:00, partition=P, account=A,
+    /// mem=4G …), or throttle=K for at most K tasks at once (the array's %K). Repeatable.
+    #[arg(long = "slurm-opt", value_name = "KEY=VALUE", requires = "slurm")]
+    slurm_opts: Vec<String>,
+    /// With --slurm: submit both jobs through sbatch and print their ids.
+    #[arg(long, requires = "slurm")]
+    submit: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
@@ -292,9 +308,16 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
     });
+    if let Some(tasks) = args.slurm {
+        return slurm::slurm_command(&args, tasks, &out, designs.len());
+    }
+    let identity = RunIdentity { spec_hash: spec.spec_hash()?, shard };
+    if let Some(done) = args.resume.then(|| sweep::resume::finished_dataset(&out, &identity)).transpose()?.flatten() {
+        eprintln!("{}: already complete ({} designs of shard {}): nothing to do", out.display(), done.counts.designs, done.shard);
+        return Ok(());
+    }
     let backend = ScreenBackend::open(args.backend)?;
     let evaluator = Evaluator::new(&spec, case, &designs)?;
-    let identity = RunIdentity { spec_hash: spec.spec_hash()?, shard };
     let mut writer = DatasetWriter::open(&out, &designs, identity, args.resume)?;
     let options = RunOptions { chunk_size: args.chunk.max(1), quiet: args.quiet };
     let summary = sweep::run_sweep(&mut writer, &options, |chunk| backend.evaluate(&evaluator, chunk))?;
@@ -302,11 +325,14 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("total".into(), started.elapsed().as_secs_f64());
     let manifest = writer.finish(manifest)?;
-    let plot = sweep::write_summary_plot(&out, &spec)?;
+    let plot = match args.no_plot {
+        true => String::new(),
+        false => format!("; plot {}", sweep::write_summary_plot(&out, &spec)?.display()),
+    };
     eprintln!(
-        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backend {} — {:.2} s; plot {}",
+        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backend {} — {:.2} s{plot}",
         out.display(), manifest.counts.designs, summary.evaluated, summary.already_done,
-        manifest.counts.flagged, manifest.counts.refined, manifest.backend, started.elapsed().as_secs_f64(), plot.display()
+        manifest.counts.flagged, manifest.counts.refined, manifest.backend, started.elapsed().as_secs_f64()
     );
     Ok(())
 }
@@ -396,7 +422,8 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Sweep(args) => sweep_command(args)?,
         Command::Merge { parts, out } => {
             let report = barchain::sweep::merge(&parts, &out)?;
-            println!("{}: {report:?}", out.display());
+            let plot = barchain::sweep::write_summary_plot(&out, &report.manifest.spec)?;
+            println!("{}: {report:?}; plot {}", out.display(), plot.display());
         }
         Command::Check { case } => {
             let path = case.case.clone();

@@ -1,7 +1,8 @@
 //! The batched sweep engine: a sweep spec ([`spec`]) names a case and the fields to vary; its
 //! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), evaluated
 //! chunk by chunk, and written to a resumable, shardable CSV dataset ([`dataset`]) whose shard
-//! parts can be joined again ([`merge`](mod@merge)) and summarised in a plot ([`plot`]).
+//! parts can be joined again ([`merge`](mod@merge)) and summarised in a plot ([`plot`]); on a
+//! cluster the shards run as a SLURM array job ([`slurm`]).
 //!
 //! [`run_sweep`] is the generic driver: it owns the chunking, resume, sharding and progress
 //! display, and takes the physics as a closure, so that all of that is testable with a fake
@@ -13,7 +14,9 @@ pub mod engine;
 pub mod manifest;
 pub mod merge;
 pub mod plot;
+pub mod resume;
 pub mod screen;
+pub mod slurm;
 pub mod spec;
 
 use std::io::IsTerminal;

@@ -256,6 +256,75 @@ fn rows(path: &Path) -> Vec<csv::StringRecord> {
     rows
 }
 
+/// `spec.toml` and a copy of `cases/goland.toml` in `dir`: a `count` × `count` grid over EI and
+/// GJ (0.7 … 1.3 of Goland's), SST unsteady, speeds `step` … 300 m/s.
+fn write_spec(dir: &Path, count: usize, step: f64) {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/goland.toml");
+    std::fs::copy(case, dir.join("goland.toml")).expect("copy the case");
+    let grid = |field: &str| format!("[[axis]]\nparam = \"{field}\"\nscale = true\nfrom = 0.7\nto = 1.3\ncount = {count}\n");
+    let spec = format!(
+        "case = \"goland.toml\"\naero = \"sst\"\nflow = \"unsteady\"\nspeeds = {{ from = {step:?}, to = 300.0, step = {step:?} }}\nsampling = \"grid\"\n{}{}",
+        grid("structure.EI"),
+        grid("structure.GJ")
+    );
+    std::fs::write(dir.join("spec.toml"), spec).expect("write the spec");
+}
+
+fn barchain(dir: &Path, args: &[&str]) -> Output {
+    Command::new(BARCHAIN).current_dir(dir).args(args).output().expect("run barchain")
+}
+
+fn text(output: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
+}
+
+#[test]
+fn without_submit_the_scripts_are_written_and_the_sbatch_commands_printed() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    write_spec(dir.path(), 2, 50.0);
+    let args = ["sweep", "spec.toml", "--out", "out.csv", "--slurm", "3", "--slurm-opt", "time=5", "--slurm-opt", "throttle=2"];
+    let first = barchain(dir.path(), &args);
+    assert!(first.status.success(), "{}", text(&first));
+    let folder = dir.path().canonicalize().expect("absolute").join("out.csv.slurm");
+    let sweep = std::fs::read_to_string(folder.join("sweep.sbatch")).expect("sweep.sbatch");
+    assert!(sweep.contains("#SBATCH --array=0-2%2\n") && sweep.contains("#SBATCH --time=5\n"), "{sweep}");
+    assert!(sweep.contains(&format!("{BARCHAIN} sweep ")), "the scripts run this very binary:\n{sweep}");
+    let stdout = String::from_utf8_lossy(&first.stdout);
+    assert!(stdout.contains(&format!("sbatch --dependency=afterok:$jobid {}", folder.join("merge.sbatch").display())), "{stdout}");
+    let again = barchain(dir.path(), &args);
+    assert!(again.status.success(), "the same plan again reuses its scripts: {}", text(&again));
+    for (bad, needle) in [(&["--slurm", "0"][..], "--slurm 0"), (&["--slurm", "5"], "1..=4"), (&["--slurm", "2", "--slurm-opt", "array=1-3"], "--slurm-opt")] {
+        let out = barchain(dir.path(), &[&["sweep", "spec.toml", "--out", "other.csv"][..], bad].concat());
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", text(&out));
+        assert!(text(&out).contains(needle), "{bad:?}: {}", text(&out));
+    }
+    std::fs::write(dir.path().join("taken.csv"), "mine").expect("write");
+    let taken = barchain(dir.path(), &["sweep", "spec.toml", "--out", "taken.csv", "--slurm", "2"]);
+    assert_eq!(taken.status.code(), Some(2), "{}", text(&taken));
+    assert_eq!(std::fs::read_to_string(dir.path().join("taken.csv")).expect("read"), "mine");
+}
+
+#[test]
+fn resume_of_a_complete_part_succeeds_without_touching_it_and_refuses_another_shard() {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    write_spec(dir.path(), 2, 50.0);
+    let shard = |index: &str, resume: bool| {
+        let mut args = vec!["sweep", "spec.toml", "--out", "part", "--backend", "cpu", "--quiet", "--shard", index];
+        args.extend(resume.then_some("--resume"));
+        barchain(dir.path(), &args)
+    };
+    let first = shard("1/2", false);
+    assert!(first.status.success(), "{}", text(&first));
+    let written = std::fs::read(dir.path().join("part")).expect("part");
+    let rerun = shard("1/2", true);
+    assert!(rerun.status.success() && text(&rerun).contains("part: already complete (2 designs of shard 1/2)"), "{}", text(&rerun));
+    assert_eq!(std::fs::read(dir.path().join("part")).expect("part"), written);
+    let other = shard("0/2", true);
+    assert_eq!(other.status.code(), Some(1), "{}", text(&other));
+    assert!(text(&other).contains("holds shard 1/2 (this run is shard 0/2)"), "{}", text(&other));
+    assert_eq!(std::fs::read(dir.path().join("part")).expect("part"), written, "a refused resume leaves the part alone");
+}
+
 #[test]
 fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     let missing: Vec<&str> = PROGRAMS.into_iter().filter(|p| program(p).is_none()).collect();
@@ -267,13 +336,9 @@ fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     let started = Instant::now();
     let mut cluster = Cluster::start();
     let root = cluster.dir.path().to_path_buf();
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/goland.toml");
-    std::fs::copy(case, root.join("goland.toml")).expect("copy the case");
-    let grid = |field: &str| format!("[[axis]]\nparam = \"{field}\"\nscale = true\nfrom = 0.7\nto = 1.3\ncount = 20\n");
-    let spec = format!("case = \"goland.toml\"\naero = \"sst\"\nflow = \"unsteady\"\nspeeds = {{ from = 2.0, to = 300.0, step = 2.0 }}\nsampling = \"grid\"\n{}{}",
-        grid("structure.EI"), grid("structure.GJ"));
-    std::fs::write(root.join("spec.toml"), spec).expect("write the spec");
-    run(Command::new(BARCHAIN).current_dir(&root).args(["sweep", "spec.toml", "--out", "whole.csv", "--backend", "cpu", "--quiet"]));
+    write_spec(&root, 20, 2.0);
+    let whole = barchain(&root, &["sweep", "spec.toml", "--out", "whole.csv", "--backend", "cpu", "--quiet"]);
+    assert!(whole.status.success(), "{}", text(&whole));
 
     // Phase 1: task 1 is cancelled mid-run; task 2, mid-run, is told its time limit is near (the
     // USR1 SLURM sends at --signal time), requeues itself and resumes.

@@ -293,6 +293,13 @@ fn without_submit_the_scripts_are_written_and_the_sbatch_commands_printed() {
     assert!(stdout.contains(&format!("sbatch --dependency=afterok:$jobid {}", folder.join("merge.sbatch").display())), "{stdout}");
     let again = barchain(dir.path(), &args);
     assert!(again.status.success(), "the same plan again reuses its scripts: {}", text(&again));
+    // Run by hand before any task has finished, the merge script refuses and writes nothing.
+    let merge = Command::new("bash").arg(folder.join("merge.sbatch")).output().expect("run bash");
+    assert_eq!(merge.status.code(), Some(1), "{}", text(&merge));
+    assert!(text(&merge).contains("out.csv.part-2-of-3 is missing"), "{}", text(&merge));
+    assert!(!dir.path().join("out.csv").exists());
+    let outside = Command::new("bash").arg(folder.join("sweep.sbatch")).env_remove("SLURM_ARRAY_TASK_ID").output().expect("run bash");
+    assert!(!outside.status.success() && text(&outside).contains("run this script with sbatch"), "{}", text(&outside));
     for (bad, needle) in [(&["--slurm", "0"][..], "--slurm 0"), (&["--slurm", "5"], "1..=4"), (&["--slurm", "2", "--slurm-opt", "array=1-3"], "--slurm-opt")] {
         let out = barchain(dir.path(), &[&["sweep", "spec.toml", "--out", "other.csv"][..], bad].concat());
         assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", text(&out));

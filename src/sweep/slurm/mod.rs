@@ -187,22 +187,30 @@ fn write_script(path: &Path, text: &str) -> Result<(), SweepError> {
 /// Submits the array job, then the merge job with `--dependency=afterok` on it; returns the
 /// job ids.
 pub fn submit(scripts: &Scripts) -> Result<Submitted, SweepError> {
-    let array = sbatch(&scripts.array, &[])?;
-    let merge = sbatch(&scripts.merge, &[format!("--dependency=afterok:{array}")])?;
+    let array = sbatch(&scripts.array, &[], "")?;
+    let dependency = format!("--dependency=afterok:{array}");
+    let by_hand = format!(
+        " (array job {array} is submitted: run `sbatch {dependency} {}` once this is fixed)",
+        scripts.merge.display()
+    );
+    let merge = sbatch(&scripts.merge, &[dependency], &by_hand)?;
     Ok(Submitted { array, merge })
 }
 
-/// Runs `sbatch --parsable [ARGS] SCRIPT` and returns the job id it prints (`ID` or `ID;CLUSTER`).
-fn sbatch(script: &Path, args: &[String]) -> Result<String, SweepError> {
+/// Runs `sbatch --parsable [ARGS] SCRIPT` and returns the job id it prints (`ID` or `ID;CLUSTER`);
+/// `context` is appended to a failure's message.
+fn sbatch(script: &Path, args: &[String], context: &str) -> Result<String, SweepError> {
     let output = Command::new("sbatch")
         .arg("--parsable")
         .args(args)
         .arg(script)
         .output()
-        .map_err(io(
-            script,
-            "run sbatch (is SLURM installed and on PATH?) for",
-        ))?;
+        .map_err(|e| {
+            let why = format!(
+                "sbatch could not be started ({e}): is SLURM installed and on PATH?{context}"
+            );
+            io(script, "submit")(std::io::Error::other(why))
+        })?;
     let stdout = String::from_utf8_lossy(&output.stdout);
     let id = stdout
         .trim()
@@ -212,12 +220,12 @@ fn sbatch(script: &Path, args: &[String]) -> Result<String, SweepError> {
         .to_string();
     if !output.status.success() || id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
         let why = format!(
-            "sbatch {}: {}{}",
+            "sbatch {}: {}{}{context}",
             output.status,
             String::from_utf8_lossy(&output.stderr).trim(),
             stdout.trim()
         );
-        return Err(io(script, "submit with sbatch")(std::io::Error::other(why)));
+        return Err(io(script, "submit")(std::io::Error::other(why)));
     }
     Ok(id)
 }

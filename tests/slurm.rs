@@ -151,11 +151,11 @@ impl Cluster {
         (chunks, part.exists())
     }
 
-    /// Waits until task `task` has committed two chunks of its part, and fails if it completes first.
+    /// Waits until task `task` has committed 20 of its 100 designs (chunks of one), and fails if it completes first.
     fn wait_mid_run(&self, task: usize) {
         self.wait(&format!("task {task} to commit chunks"), || match self.progress(task) {
             (_, true) => panic!("task {task} completed before it could be interrupted: the test sweep is too small for this machine"),
-            (chunks, false) => (chunks >= 2).then_some(()),
+            (chunks, false) => (chunks >= 20).then_some(()),
         });
     }
 
@@ -383,14 +383,15 @@ fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     let log_two = cluster.task_log(&array, 2);
     assert!(log_two.contains("time limit near: requeueing task 2") && log_two.contains("restart 1"), "{log_two}");
     let resumed_two = resumed(&log_two).expect("task 2's summary line");
-    assert!(resumed_two >= committed_two && resumed_two > 0, "task 2 resumed {resumed_two} designs, {committed_two} were committed\n{log_two}");
+    assert_eq!(resumed_two, committed_two, "task 2 resumes exactly the designs it had committed\n{log_two}");
+    assert!(committed_two > 0, "the signal landed before task 2 had committed anything");
     // A cancelled task makes the merge refuse: it never starts, no dataset appears.
     cluster.wait("the merge job to refuse", || (cluster.job(&merge, "Reason")? == "DependencyNeverSatisfied").then_some(()));
     assert_eq!(cluster.job(&merge, "JobState").as_deref(), Some("PENDING"));
-    assert!(!root.join("out.csv").exists(), "a dataset was merged although task 2 was cancelled");
+    assert!(!root.join("out.csv").exists(), "a dataset was merged although task 1 was cancelled");
     cluster.slurm("scancel", &[&merge]).expect("scancel the refused merge job");
 
-    // Phase 2: the same command again; the complete parts succeed at once, part 2 resumes.
+    // Phase 2: the same command again; the complete parts succeed at once, part 1 resumes.
     let (again, merge_again) = cluster.submit();
     cluster.wait("the second merge job to complete", || match cluster.job(&merge_again, "JobState")?.as_str() {
         "COMPLETED" => Some(()),
@@ -403,11 +404,11 @@ fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     }
     let log_one = cluster.task_log(&again, 1);
     let resumed_one = resumed(&log_one).expect("task 1's summary line");
-    assert!(resumed_one >= committed_one, "task 1 resumed {resumed_one} designs, {committed_one} were committed\n{log_one}");
+    assert_eq!(resumed_one, committed_one, "task 1 resumes exactly the designs it had committed\n{log_one}");
 
     let (merged, whole) = (rows(&root.join("out.csv")), rows(&root.join("whole.csv")));
     assert_eq!(merged[0], whole[0], "headers");
-    assert_eq!(merged.len(), 401, "400 designs and the header");
+    assert_eq!((merged.len(), whole.len()), (401, 401), "400 designs and the header");
     for (k, (m, w)) in merged.iter().zip(&whole).enumerate().skip(1) {
         assert_eq!(m.get(0), Some((k - 1).to_string().as_str()), "row {k}: design ids must run 0..400 without a hole");
         assert_eq!(m, w, "row {k} differs from the unsharded run");

@@ -33,6 +33,7 @@ struct Cluster {
     dir: tempfile::TempDir,
     conf: PathBuf,
     node: String,
+    /// The processes started, stopped in reverse order.
     daemons: Vec<(&'static str, Child)>,
     jobs: Vec<String>,
 }
@@ -76,7 +77,8 @@ impl Cluster {
         cluster
     }
 
-    /// Spawns a daemon with its output in `log/NAME.out` and `SLURM_CONF` set.
+    /// Spawns a daemon (or a client left running) with its output in `log/NAME.out` and
+    /// `SLURM_CONF` set; [`Drop`] stops it.
     fn spawn(&mut self, name: &'static str, mut command: Command) {
         let log = File::create(self.dir.path().join(format!("log/{name}.out"))).expect("daemon log");
         let child = command.env("SLURM_CONF", &self.conf).stdin(Stdio::null()).stdout(log.try_clone().expect("log")).stderr(log)
@@ -174,19 +176,24 @@ impl Drop for Cluster {
                 std::thread::sleep(Duration::from_millis(200));
             }
         }
-        for (name, child) in self.daemons.iter_mut().rev() {
-            let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
-            let deadline = Instant::now() + Duration::from_secs(15);
-            while Instant::now() < deadline && matches!(child.try_wait(), Ok(None)) {
-                std::thread::sleep(Duration::from_millis(50));
-            }
-            if matches!(child.try_wait(), Ok(None)) {
-                eprintln!("{name} (pid {}) ignored SIGTERM: killing it", child.id());
-                let _ = child.kill();
-            }
-            let _ = child.wait();
+        while let Some((name, child)) = self.daemons.pop() {
+            stop(name, child);
         }
     }
+}
+
+/// Stops a process this test spawned: SIGTERM to its pid, at most 15 s to exit, then SIGKILL.
+fn stop(name: &str, mut child: Child) {
+    let _ = Command::new("kill").arg("-TERM").arg(child.id().to_string()).status();
+    let deadline = Instant::now() + Duration::from_secs(15);
+    while Instant::now() < deadline && matches!(child.try_wait(), Ok(None)) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    if matches!(child.try_wait(), Ok(None)) {
+        eprintln!("{name} (pid {}) ignored SIGTERM: killing it", child.id());
+        let _ = child.kill();
+    }
+    let _ = child.wait();
 }
 
 fn slurm_conf(root: &Path, node: &str, socket: &Path) -> String {
@@ -357,13 +364,15 @@ fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     let (committed_one, done_one) = cluster.progress(1);
     assert!(!done_one && committed_one > 0, "the cancel did not land mid-run (task 1: {committed_one} chunks, complete: {done_one})");
     cluster.wait_mid_run(2);
-    let mut signal = Command::new(program("scancel").expect("scancel")).args(["--batch", "--signal=USR1", &two]).env("SLURM_CONF", &cluster.conf).spawn().expect("scancel");
+    let mut signal = Command::new(program("scancel").expect("scancel"));
+    signal.args(["--batch", "--signal=USR1", &two]);
+    cluster.spawn("scancel", signal);
     cluster.wait("task 2 to requeue itself", || {
         (cluster.job(&two, "Restarts")? != "0" && cluster.job(&two, "JobState")? == "PENDING").then_some(())
     });
     // scancel keeps retrying while the requeued task is held: stop it before releasing the task.
-    let _ = signal.kill();
-    let _ = signal.wait();
+    let (name, scancel) = cluster.daemons.pop().expect("the scancel process");
+    stop(name, scancel);
     let (committed_two, done_two) = cluster.progress(2);
     assert!(!done_two, "task 2 finished before the signal landed: the test sweep is too small for this machine");
     // SLURM holds a requeued task for about two minutes; release it now.

@@ -312,7 +312,8 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
         return slurm::slurm_command(&args, tasks, &out, designs.len());
     }
     let identity = RunIdentity { spec_hash: spec.spec_hash()?, shard };
-    if let Some(done) = args.resume.then(|| sweep::resume::finished_dataset(&out, &identity)).transpose()?.flatten() {
+    let finished = if args.resume { sweep::resume::finished_dataset(&out, &identity)? } else { None };
+    if let Some(done) = finished {
         eprintln!("{}: already complete ({} designs of shard {}): nothing to do", out.display(), done.counts.designs, done.shard);
         return Ok(());
     }
@@ -325,10 +326,7 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("total".into(), started.elapsed().as_secs_f64());
     let manifest = writer.finish(manifest)?;
-    let plot = match args.no_plot {
-        true => String::new(),
-        false => format!("; plot {}", sweep::write_summary_plot(&out, &spec)?.display()),
-    };
+    let plot = if args.no_plot { String::new() } else { format!("; plot {}", sweep::write_summary_plot(&out, &spec)?.display()) };
     eprintln!(
         "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backend {} — {:.2} s{plot}",
         out.display(), manifest.counts.designs, summary.evaluated, summary.already_done,

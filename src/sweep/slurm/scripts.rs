@@ -27,7 +27,8 @@ impl SlurmPlan {
             })
     }
 
-    /// `#SBATCH` lines for the `--slurm-opt` settings, job name excepted.
+    /// `#SBATCH` lines for the `--slurm-opt` settings but `job-name` and `signal`, which the
+    /// scripts place themselves.
     fn passed_options(&self) -> String {
         let lines = self
             .options

@@ -32,14 +32,16 @@ pub enum Error {
 }
 
 impl Error {
-    /// 2 for bad input (case, refused aero model, usage), 1 for failures.
+    /// 2 for bad input (case, refused aero model, usage, spec, run setting, output location,
+    /// a locked output, a refused resume or merge), 1 for an analysis or I/O that fails; 0 for
+    /// a `--resume` of a finished dataset (nothing to do).
     pub fn exit_code(&self) -> u8 {
+        use crate::sweep::SweepError as S;
         match self {
             Error::Case(_) | Error::Aero(_) | Error::Usage(_) => 2,
+            Error::Sweep(S::AlreadyComplete { .. }) => 0,
             Error::Sweep(
-                crate::sweep::SweepError::Parse { .. }
-                | crate::sweep::SweepError::Invalid { .. }
-                | crate::sweep::SweepError::Setting { .. },
+                S::Parse { .. } | S::Invalid { .. } | S::Setting { .. } | S::Output { .. } | S::Locked { .. } | S::Dataset { .. },
             ) => 2,
             _ => 1,
         }

@@ -8,7 +8,7 @@ use std::sync::{Mutex, MutexGuard};
 use barchain::sweep::dataset::ABORT_AFTER_CHUNKS_VAR;
 use barchain::sweep::manifest::{manifest_path, partial_path, progress_path};
 use barchain::sweep::{
-    merge, run_sweep, Backend, BaseValues, DatasetWriter, DesignResult, DesignSet, Designs, Flag,
+    merge, run_sweep, Backend, MergeOptions, BaseValues, DatasetWriter, DesignResult, DesignSet, Designs, Flag,
     Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec,
 };
 
@@ -105,10 +105,7 @@ fn run(
     abort: Option<usize>,
 ) -> Result<Manifest, SweepError> {
     let designs = designs(spec);
-    let identity = RunIdentity {
-        spec_hash: spec.spec_hash()?,
-        shard,
-    };
+    let identity = RunIdentity::of(spec, shard)?;
     let mut writer = DatasetWriter::open(out, &designs, identity, resume)?;
     if let Some(chunks) = abort {
         writer = writer.abort_after_chunks(chunks);
@@ -123,10 +120,7 @@ fn run(
 
 /// The identity of an unsharded run of `spec`.
 fn whole_run(spec: &SweepSpec) -> RunIdentity {
-    RunIdentity {
-        spec_hash: spec.spec_hash().expect("hash"),
-        shard: Shard::WHOLE,
-    }
+    RunIdentity::of(spec, Shard::WHOLE).expect("identity")
 }
 
 fn read(path: &Path) -> Vec<u8> {
@@ -340,6 +334,7 @@ fn merged_shards_equal_the_unsharded_dataset() {
     let report = merge(
         &[parts[2].clone(), parts[0].clone(), parts[1].clone()],
         &merged,
+        MergeOptions::default(),
     )
     .expect("merge");
     assert_eq!(read(&merged), read(&whole));
@@ -362,7 +357,16 @@ fn merge_reports_missing_designs_and_refuses_bad_parts() {
         path
     };
     let (a, c) = (part("a.csv", &spec, 0), part("c.csv", &spec, 2));
-    let report = merge(&[a.clone(), c.clone()], &dir.path().join("m.csv")).expect("merge");
+    let strict = merge(&[a.clone(), c.clone()], &dir.path().join("m.csv"), MergeOptions::default())
+        .expect_err("a shard is missing");
+    assert!(strict.to_string().contains("7 of the sweep's 20 designs are in none of the 2 parts: 1-19 step 3"), "{strict}");
+    assert!(!dir.path().join("m.csv").exists() && !partial_path(&dir.path().join("m.csv")).exists());
+    let allow = MergeOptions { allow_missing: true, force: false };
+    let report = merge(&[a.clone(), c.clone()], &dir.path().join("m.csv"), allow).expect("merge");
+    assert_eq!(
+        report.to_string(),
+        format!("{}: 13 rows of 20 designs from 2 parts (backends cpu, gpu); 7 designs missing: 1-19 step 3", dir.path().join("m.csv").display())
+    );
     assert_eq!(
         report.missing,
         Shard { index: 1, count: 3 }
@@ -375,20 +379,20 @@ fn merge_reports_missing_designs_and_refuses_bad_parts() {
     std::fs::copy(&a, &copy).expect("copy");
     std::fs::copy(manifest_path(&a), manifest_path(&copy)).expect("copy manifest");
     let overlap =
-        merge(&[a.clone(), copy.clone()], &dir.path().join("o.csv")).expect_err("overlap");
+        merge(&[a.clone(), copy.clone()], &dir.path().join("o.csv"), allow).expect_err("overlap");
     assert!(overlap.to_string().contains("overlap"), "{overlap}");
     assert!(!partial_path(&dir.path().join("o.csv")).exists());
 
     let other_spec = load(dir.path(), &GRID.replace("to = 2.0", "to = 3.0")).expect("other");
     let b = part("b.csv", &other_spec, 1);
-    let mixed = merge(&[a.clone(), b], &dir.path().join("x.csv")).expect_err("mixed specs");
+    let mixed = merge(&[a.clone(), b], &dir.path().join("x.csv"), allow).expect_err("mixed specs");
     assert!(mixed.to_string().contains("spec hash"), "{mixed}");
 
     let text = String::from_utf8(read(&copy))
         .expect("utf8")
         .replacen("flags", "remarks", 1);
     std::fs::write(&copy, text).expect("rewrite");
-    let header = merge(&[c, copy], &dir.path().join("h.csv")).expect_err("header");
+    let header = merge(&[c, copy], &dir.path().join("h.csv"), allow).expect_err("header");
     assert!(header.to_string().contains("header"), "{header}");
 }
 

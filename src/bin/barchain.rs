@@ -71,6 +71,12 @@ enum Command {
         /// Merged dataset.
         #[arg(long)]
         out: PathBuf,
+        /// Merge even when designs of the sweep are in no part (they are listed).
+        #[arg(long)]
+        allow_missing: bool,
+        /// Replace an existing dataset or manifest at --out (never a part).
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a case file (and overrides) without analysing it.
     #[command(after_help = CASE_HELP)]
@@ -88,15 +94,18 @@ struct SweepArgs {
     /// Screening backend: auto (a hardware GPU if present, else CPU), gpu (any adapter, software included), cpu.
     #[arg(long, value_enum, default_value = "auto")]
     backend: BackendArg,
-    /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg. Default: SPEC stem + .csv.
+    /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg (OUT.plot.svg if OUT ends in .svg), the lock to OUT.lock. Default: SPEC stem + .csv.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Evaluate the designs i with i % N == I only (default from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT).
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
-    /// Continue an interrupted run (OUT.partial) without repeating or losing designs.
+    /// Continue an interrupted run (OUT.partial) without repeating or losing designs; on a finished dataset of this spec it says so and does nothing (exit 0).
     #[arg(long)]
     resume: bool,
+    /// Replace an existing dataset, manifest or plot at OUT, or discard an interrupted run (never the spec or the case).
+    #[arg(long)]
+    force: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -279,9 +288,14 @@ fn modal_convergence_warning(base: &Stability, wide: &Stability, modes: usize) -
 }
 
 fn sweep_command(args: SweepArgs) -> Result<(), Error> {
-    use barchain::sweep::{self, engine::Evaluator, DatasetWriter, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepSpec};
+    use barchain::sweep::{self, dataset, engine, DatasetWriter, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec, WriteMode};
     let started = std::time::Instant::now();
     let spec = SweepSpec::load(&args.spec)?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
+    });
+    let mode = WriteMode { resume: args.resume, force: args.force, inputs: vec![args.spec.clone(), spec.case_path().to_path_buf()] };
+    dataset::check_output_location(&out, &mode.inputs)?;
     let case = Case::load(spec.case_path())?;
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
     let designs = Designs::new(&spec, &base)?;
@@ -289,24 +303,43 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
         Some(text) => Shard::parse(text)?,
         None => Shard::from_env()?.unwrap_or(Shard::WHOLE),
     };
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
-    });
+    if args.chunk == 0 {
+        return Err(Error::Usage("--chunk 0: a chunk holds at least one design (give an integer >= 1)".into()));
+    }
+    // Every design's case, and the aerodynamic model of the shard's first, are checked before a
+    // file is created: a config error must not leave a partial dataset behind.
+    let refusal = |error| spec.invalid_design(&designs, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
+    let evaluator = engine::Evaluator::new(&spec, case.clone(), &designs).map_err(refusal)?;
+    if let Some(first) = designs.shard(shard).next() {
+        Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero().into())?;
+    }
     let backend = ScreenBackend::open(args.backend)?;
-    let evaluator = Evaluator::new(&spec, case, &designs)?;
-    let identity = RunIdentity { spec_hash: spec.spec_hash()?, shard };
-    let mut writer = DatasetWriter::open(&out, &designs, identity, args.resume)?;
-    let options = RunOptions { chunk_size: args.chunk.max(1), quiet: args.quiet };
-    let summary = sweep::run_sweep(&mut writer, &options, |chunk| backend.evaluate(&evaluator, chunk))?;
+    let identity = RunIdentity::of(&spec, shard)?;
+    let mut writer = match DatasetWriter::open_with(&out, &designs, identity, &mode) {
+        Err(SweepError::AlreadyComplete { path }) => {
+            eprintln!("{}: already complete (see {}); nothing to resume", path.display(), barchain::sweep::manifest::manifest_path(&path).display());
+            return Ok(());
+        }
+        opened => opened?,
+    };
+    let options = RunOptions { chunk_size: args.chunk, quiet: args.quiet };
+    let summary = match sweep::run_sweep(&mut writer, &options, |chunk| backend.evaluate(&evaluator, chunk)) {
+        Ok(summary) => summary,
+        Err(e @ SweepError::Interrupted { .. }) => return Err(e.into()),
+        Err(e) => {
+            writer.discard_if_empty()?;
+            return Err(e.into());
+        }
+    };
     let mut manifest = Manifest::new(&spec, backend.name(), backend.adapter())?;
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("total".into(), started.elapsed().as_secs_f64());
     let manifest = writer.finish(manifest)?;
     let plot = sweep::write_summary_plot(&out, &spec)?;
     eprintln!(
-        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backend {} — {:.2} s; plot {}",
+        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backends {} — {:.2} s; plot {}",
         out.display(), manifest.counts.designs, summary.evaluated, summary.already_done,
-        manifest.counts.flagged, manifest.counts.refined, manifest.backend, started.elapsed().as_secs_f64(), plot.display()
+        manifest.counts.flagged, manifest.counts.refined, manifest.backends.join("+"), started.elapsed().as_secs_f64(), plot.display()
     );
     Ok(())
 }
@@ -394,9 +427,9 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Static(args) => static_section::static_command(args)?,
         Command::Section(args) => static_section::section_command(args)?,
         Command::Sweep(args) => sweep_command(args)?,
-        Command::Merge { parts, out } => {
-            let report = barchain::sweep::merge(&parts, &out)?;
-            println!("{}: {report:?}", out.display());
+        Command::Merge { parts, out, allow_missing, force } => {
+            let report = barchain::sweep::merge(&parts, &out, barchain::sweep::MergeOptions { allow_missing, force })?;
+            println!("{report}");
         }
         Command::Check { case } => {
             let path = case.case.clone();

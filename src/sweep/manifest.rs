@@ -46,8 +46,13 @@ pub struct Manifest {
     pub spec_hash: String,
     /// SHA-256 (hex) of the case file's bytes.
     pub case_sha256: String,
-    /// The backend used (`cpu`, `gpu`; a merge of parts that differ joins them with `+`).
+    /// The backend of the (last) run (`cpu`, `gpu`; a merge of parts that differ joins them
+    /// with `+`).
     pub backend: String,
+    /// Every backend that produced a row or ran a part of this dataset (over resumes and
+    /// merged parts), sorted.
+    #[serde(default)]
+    pub backends: Vec<String>,
     /// The GPU adapter's name, if one was used.
     pub adapter: Option<String>,
     /// The shard this dataset holds ([`Shard::WHOLE`] for a complete or merged dataset).
@@ -72,6 +77,7 @@ impl Manifest {
             spec_hash: spec.spec_hash()?,
             case_sha256: spec.case_sha256()?,
             backend: backend.to_string(),
+            backends: vec![backend.to_string()],
             adapter,
             shard: Shard::WHOLE,
             counts: Counts::default(),
@@ -88,6 +94,13 @@ impl Manifest {
         })
     }
 
+    /// Adds `backends` to [`Manifest::backends`], keeping it sorted and without repeats.
+    pub(crate) fn add_backends(&mut self, backends: impl IntoIterator<Item = String>) {
+        self.backends.extend(backends);
+        self.backends.sort_unstable();
+        self.backends.dedup();
+    }
+
     /// Writes the manifest to `path` atomically.
     pub(crate) fn write(&self, path: &Path) -> Result<(), SweepError> {
         let mut json = serde_json::to_vec_pretty(self).map_err(|e| SweepError::Dataset {
@@ -100,7 +113,7 @@ impl Manifest {
 }
 
 /// `OUT` with `suffix` appended to its file name.
-fn with_suffix(out: &Path, suffix: &str) -> PathBuf {
+pub(crate) fn with_suffix(out: &Path, suffix: &str) -> PathBuf {
     let mut name = OsString::from(out.as_os_str());
     name.push(suffix);
     PathBuf::from(name)

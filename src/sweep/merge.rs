@@ -2,29 +2,66 @@
 //!
 //! The parts must come from the same spec (spec hash in each manifest), the same case (case
 //! hash), the same barchain version and have identical headers; a design present in two parts
-//! is refused. Designs in no part are reported, not refused, so an incomplete set of shards can
-//! still be inspected. Rows are copied byte for byte: merging the shards of a sweep gives the
-//! same CSV as running it unsharded.
+//! is refused. Designs in no part are refused too, unless [`MergeOptions::allow_missing`], so an
+//! incomplete set of shards can still be inspected on request. Rows are copied byte for byte:
+//! merging the shards of a sweep gives the same CSV as running it unsharded. The output is
+//! locked and checked as a sweep's is ([`super::dataset`]): never a part, and an existing file
+//! only with [`MergeOptions::force`].
 
 use std::cmp::Reverse;
+use std::fmt;
 use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use super::dataset::{check_output_location, refuse_existing_outputs, OutputLock};
 use super::designs::{DesignSet, Shard};
 use super::manifest::{io, manifest_path, partial_path, rename_into_place, Counts, Manifest};
 use super::SweepError;
 
+/// How a merge treats gaps and an existing output.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MergeOptions {
+    /// Write the merged dataset even when designs of the sweep are in no part.
+    pub allow_missing: bool,
+    /// Replace an existing dataset or manifest at the output.
+    pub force: bool,
+}
+
 /// What a merge produced.
 #[derive(Debug, Clone)]
 pub struct MergeReport {
+    /// The merged dataset.
+    pub out: PathBuf,
+    /// Parts merged.
+    pub parts: usize,
     /// Rows written.
     pub rows: usize,
     /// Designs of the sweep found in no part.
     pub missing: DesignSet,
     /// The merged dataset's manifest (also written to `OUT.manifest.json`).
     pub manifest: Manifest,
+}
+
+impl fmt::Display for MergeReport {
+    /// One line: `OUT: R rows of T designs from P parts (backends …); missing designs …`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: {} rows of {} designs from {} parts (backends {})",
+            self.out.display(),
+            self.rows,
+            self.manifest.counts.designs_total,
+            self.parts,
+            self.manifest.backends.join(", ")
+        )?;
+        if self.missing.is_empty() {
+            write!(f, "; no design missing")
+        } else {
+            write!(f, "; {} designs missing: {}", self.missing.len(), self.missing)
+        }
+    }
 }
 
 /// One part being read.
@@ -84,14 +121,19 @@ fn dataset_error(path: &Path, message: String) -> SweepError {
 }
 
 /// Joins the shard `parts` (each with its `.manifest.json`) into the dataset `out` and its
-/// manifest, rows sorted by design index.
-pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
+/// manifest, rows sorted by design index. Refuses designs in no part unless
+/// `options.allow_missing`, an existing output unless `options.force`, and a part as output.
+pub fn merge(parts: &[PathBuf], out: &Path, options: MergeOptions) -> Result<MergeReport, SweepError> {
     let Some(first_path) = parts.first() else {
         return Err(dataset_error(
             out,
             "merge needs at least one part".to_string(),
         ));
     };
+    let inputs: Vec<PathBuf> = parts.iter().flat_map(|p| [p.clone(), manifest_path(p)]).collect();
+    check_output_location(out, &inputs)?;
+    let _lock = OutputLock::acquire(out)?;
+    refuse_existing_outputs(out, options.force)?;
     let mut readers = parts
         .iter()
         .map(|p| Part::open(p))
@@ -108,7 +150,21 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
     let total = readers[0].manifest.counts.designs_total;
     let partial = partial_path(out);
     let written = write_sorted(&mut readers, &header, total, &partial);
+    let refused = |missing: &DesignSet| {
+        dataset_error(
+            out,
+            format!(
+                "{} of the sweep's {total} designs are in none of the {} parts: {missing}; add the missing shards, or pass --allow-missing to merge anyway",
+                missing.len(),
+                parts.len()
+            ),
+        )
+    };
     let (rows, missing) = match written {
+        Ok((_, missing)) if !missing.is_empty() && !options.allow_missing => {
+            let _ = std::fs::remove_file(&partial);
+            return Err(refused(&missing));
+        }
         Ok(done) => done,
         Err(error) => {
             // Best effort: the error being reported matters more than a leftover partial file.
@@ -120,6 +176,8 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergeReport, SweepError> {
     manifest.write(&manifest_path(out))?;
     rename_into_place(&partial, out)?;
     Ok(MergeReport {
+        out: out.to_path_buf(),
+        parts: parts.len(),
         rows,
         missing,
         manifest,
@@ -277,6 +335,7 @@ fn merged_manifest(parts: &[Part], rows: usize) -> Manifest {
         }
     }
     manifest.backend = backends.into_iter().collect::<Vec<_>>().join("+");
+    manifest.add_backends(parts.iter().flat_map(|p| p.manifest.backends.iter().cloned()));
     manifest.adapter =
         (!adapters.is_empty()).then(|| adapters.into_iter().collect::<Vec<_>>().join("; "));
     manifest.shard = Shard::WHOLE;

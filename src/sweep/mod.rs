@@ -22,10 +22,10 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity};
+pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, WriteMode};
 pub use designs::{BaseValues, DesignSet, Designs, Shard};
 pub use manifest::{Counts, Manifest};
-pub use merge::{merge, MergeReport};
+pub use merge::{merge, MergeOptions, MergeReport};
 pub use plot::write_summary_plot;
 pub use spec::SweepSpec;
 
@@ -85,6 +85,29 @@ pub enum SweepError {
         path: PathBuf,
         /// What is wrong and what to do about it.
         message: String,
+    },
+    /// The output location is unusable (no folder, a folder, not writable, one of the run's
+    /// inputs) or holds files the run would replace without `--force`.
+    #[error("{path}: {message}")]
+    Output {
+        /// The file or folder concerned.
+        path: PathBuf,
+        /// What is wrong and what to do about it.
+        message: String,
+    },
+    /// Another process holds the output's lock: it is writing the same dataset.
+    #[error("{path}: the output is locked by another barchain run ({holder}); wait for it to finish, or stop it and run again with --resume")]
+    Locked {
+        /// The lock file.
+        path: PathBuf,
+        /// Who holds it (`pid 1234`).
+        holder: String,
+    },
+    /// `--resume` found the dataset already finished: there is nothing to do.
+    #[error("{path}: the dataset is already complete (with its manifest); nothing to resume")]
+    AlreadyComplete {
+        /// The finished dataset.
+        path: PathBuf,
     },
     /// The evaluator broke its contract (one row per requested design, in order).
     #[error("evaluator: {message}")]

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use super::dataset::plot_path;
 use super::designs::grid_position;
 use super::spec::{Sampling, SweepSpec};
 use super::SweepError;
@@ -75,15 +76,15 @@ impl Points {
     }
 }
 
-/// Draws the summary plot of `dataset` (a CSV written for `spec`) to the dataset path with its
-/// extension replaced by `.svg`, and returns that path.
+/// Draws the summary plot of `dataset` (a CSV written for `spec`) to [`plot_path`] of it (the
+/// dataset path with the extension `.svg`, never the dataset itself), and returns that path.
 pub fn write_summary_plot(dataset: &Path, spec: &SweepSpec) -> Result<PathBuf, SweepError> {
+    let svg = plot_path(dataset);
     crate::report::plot::ensure_font().map_err(|message| SweepError::Plot {
-        path: dataset.with_extension("svg"),
+        path: svg.clone(),
         message,
     })?;
     let points = Points::read(dataset, spec)?;
-    let svg = dataset.with_extension("svg");
     let drawn = match (spec.sampling(), spec.axes()) {
         (Sampling::Grid, [first, second]) => heat_map(
             &svg,
@@ -197,10 +198,11 @@ fn panels(svg: &Path, spec: &SweepSpec, points: &Points) -> Drawn {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
                 (lo.min(v), hi.max(v))
             });
-        let (x_lo, x_hi) = if x_hi > x_lo {
-            (x_lo, x_hi)
-        } else {
-            (x_lo - 1.0, x_lo + 1.0)
+        // An empty shard has no values at all: any range will do for its empty panel.
+        let (x_lo, x_hi) = match (x_lo.is_finite(), x_hi > x_lo) {
+            (true, true) => (x_lo, x_hi),
+            (true, false) => (x_lo - 1.0, x_lo + 1.0),
+            _ => (0.0, 1.0),
         };
         let pad = 0.03 * (x_hi - x_lo);
         let mut chart = ChartBuilder::on(area)

@@ -60,6 +60,16 @@ pub enum AeroModel {
     Mst,
 }
 
+impl From<AeroModel> for crate::aero::StripTheory {
+    fn from(aero: AeroModel) -> Self {
+        match aero {
+            AeroModel::Sst => crate::aero::StripTheory::Sst,
+            AeroModel::Tst => crate::aero::StripTheory::Tst,
+            AeroModel::Mst => crate::aero::StripTheory::Mst,
+        }
+    }
+}
+
 /// Flow model named by `flow`: unsteady (p-k / lag states) or steady quasi-unsteady (p method).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -295,4 +305,38 @@ impl SweepSpec {
 /// Lower-case hexadecimal of a digest.
 pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+impl SweepSpec {
+    /// The first design whose case `design_case` refuses, as bad input naming the spec file, the
+    /// line of the axis that set the offending field (the first axis when the refusal names no
+    /// swept field), the design's value and the case's reason; `None` when every design is valid.
+    pub fn invalid_design(
+        &self,
+        designs: &super::Designs,
+        design_case: impl Fn(usize) -> Result<(), SweepError>,
+    ) -> Option<SweepError> {
+        let (index, error) = (0..designs.len()).find_map(|i| design_case(i).err().map(|e| (i, e)))?;
+        let reason = error.to_string();
+        let (k, axis) = self
+            .axes
+            .iter()
+            .enumerate()
+            .find(|(_, axis)| axis.fields.iter().any(|f| reason.contains(f.as_str())))
+            .or_else(|| self.axes.iter().enumerate().next())?;
+        let values = designs.overrides(index).ok()?;
+        let value = values
+            .iter()
+            .filter(|(field, _)| axis.fields.contains(field))
+            .map(|(field, v)| format!("{field} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        Some(SweepError::Invalid {
+            path: self.spec_path.clone(),
+            line: axis.line,
+            field: format!("axis[{k}]"),
+            value: format!("{value} (design {index})"),
+            allowed: format!("makes an invalid case: {reason}; narrow the axis range"),
+        })
+    }
 }

@@ -1,0 +1,219 @@
+//! One dataset row: the result columns, the flags and backends, and the one CSV dialect.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::sweep::SweepError;
+
+/// Columns after the swept values, in order.
+pub const RESULT_COLUMNS: [&str; 10] = [
+    "flutter_speed_m_s",
+    "flutter_frequency_hz",
+    "flutter_reduced_frequency",
+    "flutter_mode",
+    "crossings",
+    "first_offset_m_s",
+    "divergence_speed_m_s",
+    "min_damping_ratio",
+    "flags",
+    "backend",
+];
+
+/// A remark on how a design's result was obtained; written as `;`-joined snake_case names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Flag {
+    /// The screen's answer was refined on the CPU in f64.
+    Refined,
+    /// Only the screen's answer is given (refinement not done).
+    ScreenOnly,
+    /// The GPU eigen iteration hit its cap for some speed.
+    GpuUnconverged,
+    /// Mode tracking met a poor pairing (low MAC) or a crossing it could not resolve.
+    TrackingAmbiguous,
+}
+
+impl Flag {
+    /// The name written in the `flags` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Flag::Refined => "refined",
+            Flag::ScreenOnly => "screen_only",
+            Flag::GpuUnconverged => "gpu_unconverged",
+            Flag::TrackingAmbiguous => "tracking_ambiguous",
+        }
+    }
+}
+
+/// Where a design's screen ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// The f64 CPU screen.
+    Cpu,
+    /// The f32 GPU (WGSL) screen.
+    Gpu,
+}
+
+impl Backend {
+    /// The name written in the `backend` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+        }
+    }
+}
+
+/// The result of one design: one dataset row (the swept values come from the [`Designs`]).
+/// `None` is written as an empty cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignResult {
+    /// Global design index.
+    pub design: usize,
+    /// Flutter speed, m/s (`None`: no flutter in the speed range).
+    pub flutter_speed_m_s: Option<f64>,
+    /// Flutter frequency, Hz.
+    pub flutter_frequency_hz: Option<f64>,
+    /// Reduced frequency at flutter, `k = ω c_r / (2U)`.
+    pub flutter_reduced_frequency: Option<f64>,
+    /// Label of the mode that goes unstable (`1T`, `2B`, …).
+    pub flutter_mode: Option<String>,
+    /// Number of damping zero crossings found in the speed range.
+    pub crossings: usize,
+    /// Speed where the first flutter re-stabilises (its offset, hump modes), m/s.
+    pub first_offset_m_s: Option<f64>,
+    /// Divergence speed, m/s (`None`: none in range).
+    pub divergence_speed_m_s: Option<f64>,
+    /// Smallest damping ratio met over the speed range.
+    pub min_damping_ratio: Option<f64>,
+    /// Remarks; written sorted and without repeats.
+    pub flags: Vec<Flag>,
+    /// Where the screen ran.
+    pub backend: Backend,
+}
+
+impl DesignResult {
+    /// The CSV cells of this row, given its swept values.
+    pub(super) fn cells(&self, values: &[f64]) -> Vec<String> {
+        let mut flags = self.flags.clone();
+        flags.sort_unstable();
+        flags.dedup();
+        let mut cells = Vec::with_capacity(1 + values.len() + RESULT_COLUMNS.len());
+        cells.push(self.design.to_string());
+        cells.extend(values.iter().map(|&v| number(v)));
+        cells.extend([
+            optional(self.flutter_speed_m_s),
+            optional(self.flutter_frequency_hz),
+            optional(self.flutter_reduced_frequency),
+            self.flutter_mode.clone().unwrap_or_default(),
+            self.crossings.to_string(),
+            optional(self.first_offset_m_s),
+            optional(self.divergence_speed_m_s),
+            optional(self.min_damping_ratio),
+            flags
+                .iter()
+                .map(|f| f.as_str())
+                .collect::<Vec<_>>()
+                .join(";"),
+            self.backend.as_str().to_string(),
+        ]);
+        cells
+    }
+}
+
+/// A float in the shortest form that reads back to the same bits (`1e-7`, `137.1`, `inf`);
+/// NaN is written as an empty cell.
+fn number(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn optional(x: Option<f64>) -> String {
+    x.map(number).unwrap_or_default()
+}
+
+/// The dataset header for the swept `columns`: `design`, the swept fields, [`RESULT_COLUMNS`].
+pub fn header(columns: &[String]) -> Vec<String> {
+    std::iter::once("design".to_string())
+        .chain(columns.iter().cloned())
+        .chain(RESULT_COLUMNS.iter().map(|c| c.to_string()))
+        .collect()
+}
+
+/// CSV bytes of records (the one CSV dialect of every dataset file).
+pub(crate) fn csv_bytes<I, R>(records: I, path: &Path) -> Result<Vec<u8>, SweepError>
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator,
+    R::Item: AsRef<[u8]>,
+{
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for record in records {
+        writer
+            .write_record(record)
+            .map_err(|e| SweepError::Dataset {
+                path: path.to_path_buf(),
+                message: format!("cannot format a CSV row: {e}"),
+            })?;
+    }
+    writer.into_inner().map_err(|e| SweepError::Dataset {
+        path: path.to_path_buf(),
+        message: format!("cannot format CSV rows: {e}"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_written_in_round_trip_form() {
+        for x in [0.1, 1.0 / 3.0, 137.1, 1e-7, 2.5e20, -0.0, 5e-324, f64::MAX] {
+            assert_eq!(
+                number(x).parse::<f64>().ok().map(f64::to_bits),
+                Some(x.to_bits())
+            );
+        }
+        assert_eq!(
+            (number(2.0).as_str(), number(f64::NAN).as_str()),
+            ("2.0", "")
+        );
+    }
+
+    #[test]
+    fn flag_cell_names_are_the_serde_names_sorted_and_deduplicated() {
+        let flags = [
+            Flag::TrackingAmbiguous,
+            Flag::GpuUnconverged,
+            Flag::ScreenOnly,
+            Flag::Refined,
+        ];
+        for flag in flags {
+            let json = serde_json::to_string(&flag).ok();
+            assert_eq!(json, Some(format!("\"{}\"", flag.as_str())));
+        }
+        let row = DesignResult {
+            design: 0,
+            flutter_speed_m_s: None,
+            flutter_frequency_hz: None,
+            flutter_reduced_frequency: None,
+            flutter_mode: None,
+            crossings: 0,
+            first_offset_m_s: None,
+            divergence_speed_m_s: None,
+            min_damping_ratio: None,
+            flags: vec![
+                Flag::TrackingAmbiguous,
+                Flag::Refined,
+                Flag::TrackingAmbiguous,
+            ],
+            backend: Backend::Cpu,
+        };
+        assert_eq!(row.cells(&[])[9], "refined;tracking_ambiguous");
+    }
+}

@@ -317,7 +317,10 @@ impl SweepSpec {
         design_case: impl Fn(usize) -> Result<(), SweepError>,
     ) -> Option<SweepError> {
         let (index, error) = (0..designs.len()).find_map(|i| design_case(i).err().map(|e| (i, e)))?;
-        let reason = error.to_string();
+        let reason = match error {
+            SweepError::Evaluator { message } => message.trim_start_matches(&format!("design {index}: ")).trim_start_matches([':', ' ']).to_string(),
+            other => other.to_string(),
+        };
         let (k, axis) = self
             .axes
             .iter()

@@ -18,7 +18,7 @@ pub mod structure;
 pub mod sweep;
 pub mod wing;
 
-pub use wing::{Error, Wing};
+pub use wing::{ensure_finite, Error, Wing};
 
 /// The crate version printed in every JSON output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

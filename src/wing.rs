@@ -26,6 +26,9 @@ pub enum Error {
     /// Output could not be written.
     #[error("{0}")]
     Output(String),
+    /// An analysis produced a non-finite number (never printed at exit 0).
+    #[error("analysis failed: {0}")]
+    NonFinite(String),
     /// A sweep failed (spec, dataset, resume, shard, merge).
     #[error(transparent)]
     Sweep(#[from] crate::sweep::SweepError),
@@ -45,6 +48,15 @@ impl Error {
             ) => 2,
             _ => 1,
         }
+    }
+}
+
+/// Refuses non-finite `values` of an output (`what` names it): a result with NaN or ∞ in it is
+/// a failed analysis ([`Error::NonFinite`], exit 1), never printed as a success.
+pub fn ensure_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), Error> {
+    match values.into_iter().find(|v| !v.is_finite()) {
+        Some(bad) => Err(Error::NonFinite(format!("{what} came out as {bad}: the case is beyond what the solvers resolve"))),
+        None => Ok(()),
     }
 }
 

@@ -10,7 +10,7 @@ pub use schema::{
     SpeedRange, Station, Structure, SweepRoot, Wing,
 };
 
-pub use validate::{validate_speeds, MAX_SEGMENTS};
+pub use validate::{validate_speeds, validate_work, MAX_MODES, MAX_SEGMENTS, MAX_SPEEDS};
 
 use std::path::{Path, PathBuf};
 

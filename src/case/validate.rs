@@ -5,6 +5,17 @@ use std::path::PathBuf;
 
 /// Largest segment count accepted (the dense reference path is O(n³)).
 pub const MAX_SEGMENTS: usize = 20_000;
+/// Most retained modes: beyond this the stability solvers' work grows past seconds per speed.
+pub const MAX_MODES: usize = 40;
+/// Most speeds of one analysis (`--speeds`, `analysis.speeds` or the default grid).
+pub const MAX_SPEEDS: usize = 100_000;
+/// Widest ratio of the chain's characteristic stiffness-to-inertia values (bending
+/// `EI/(mass·l⁴)`, torsion `GJ/(inertia·l²)`, over every station) that f64 eigen solutions of
+/// the chain resolve: the chain's own spread (about `n⁴` between its lowest and highest modes)
+/// takes the rest of the 16 digits.
+pub const MAX_STIFFNESS_RATIO: f64 = 1e8;
+/// Largest point mass (inertia) relative to the wing's lightest mass (inertia) per length × span.
+pub const MAX_POINT_MASS_RATIO: f64 = 1e6;
 
 fn invalid(field: &str, value: impl std::fmt::Display, allowed: &str) -> CaseError {
     CaseError::Invalid {
@@ -66,6 +77,7 @@ impl Case {
         }
         positive("wing.lift_slope", w.lift_slope)?;
         self.validate_structure()?;
+        self.validate_conditioning()?;
         self.validate_analysis()?;
         let a = &self.aero;
         if let super::KappaSource::Value(k) = a.tst_kappa {
@@ -144,13 +156,53 @@ impl Case {
         Ok(())
     }
 
+    /// Refuses a structure whose stiffness and inertia ratios are beyond what f64 resolves
+    /// (e.g. `GJ = 1e-300` beside `EI = 1e7`): its modes would be rounding noise.
+    fn validate_conditioning(&self) -> Result<(), CaseError> {
+        let s = &self.structure;
+        let span = self.wing.semi_span;
+        let sections: Vec<(String, Section)> = if s.station.is_empty() {
+            vec![("structure".to_string(), self.section_at(0.0))]
+        } else {
+            s.station.iter().enumerate().map(|(i, st)| (format!("structure.station.{i}"), st.section())).collect()
+        };
+        let mut values: Vec<(f64, String, f64)> = Vec::new();
+        for (prefix, sec) in &sections {
+            values.push((sec.bending_stiffness / (sec.mass * span.powi(4)), format!("{prefix}.EI"), sec.bending_stiffness));
+            values.push((sec.torsional_stiffness / (sec.inertia * span.powi(2)), format!("{prefix}.GJ"), sec.torsional_stiffness));
+        }
+        let by_value = |a: &&(f64, String, f64), b: &&(f64, String, f64)| a.0.total_cmp(&b.0);
+        if let (Some(low), Some(high)) = (values.iter().min_by(by_value), values.iter().max_by(by_value)) {
+            let ratio = high.0 / low.0;
+            if !(ratio.is_finite() && ratio <= MAX_STIFFNESS_RATIO) {
+                return Err(invalid(&low.1, format!("{:e}", low.2), &format!(
+                    "makes the chain ill-conditioned: its stiffness/inertia {:.3e} (EI/(mass·l⁴) or GJ/(inertia·l²)) is {ratio:.1e} times below {}'s {:.3e}, beyond the {MAX_STIFFNESS_RATIO:e} that f64 eigen solutions resolve (check the units)",
+                    low.0, high.1, high.0
+                )));
+            }
+        }
+        let lightest = sections.iter().map(|(_, sec)| sec.mass).fold(f64::INFINITY, f64::min) * span;
+        let least_inertia = sections.iter().map(|(_, sec)| sec.inertia).fold(f64::INFINITY, f64::min) * span;
+        for (i, p) in s.point_mass.iter().enumerate() {
+            for (name, value, wing) in [("mass", p.mass, lightest), ("inertia", p.inertia, least_inertia)] {
+                if value / wing > MAX_POINT_MASS_RATIO {
+                    return Err(invalid(&format!("structure.point_mass.{i}.{name}"), format!("{value:e}"), &format!(
+                        "makes the chain ill-conditioned: more than {MAX_POINT_MASS_RATIO:e} times the wing's {wing:.3e} (least {name} per length × semi_span)"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn validate_analysis(&self) -> Result<(), CaseError> {
         let a = &self.analysis;
         if !(2..=MAX_SEGMENTS).contains(&a.segments) {
             return Err(invalid("analysis.segments", a.segments, &format!("must be an integer in [2, {MAX_SEGMENTS}]")));
         }
-        if a.modes < 1 || a.modes > 2 * a.segments {
-            return Err(invalid("analysis.modes", a.modes, &format!("must be an integer in [1, 2·segments = {}]", 2 * a.segments)));
+        let most = MAX_MODES.min(2 * a.segments);
+        if a.modes < 1 || a.modes > most {
+            return Err(invalid("analysis.modes", a.modes, &format!("must be an integer in [1, {most}] (at most 2·segments = {} and at most {MAX_MODES})", 2 * a.segments)));
         }
         if let Some(z) = a.damping_ratio {
             if !(z.is_finite() && (0.0..1.0).contains(&z)) {
@@ -164,7 +216,7 @@ impl Case {
     }
 }
 
-/// Check a speed range: `0 <= from < to`, `step > 0`, at most a million speeds.
+/// Check a speed range: `0 <= from < to`, `step > 0`, at most [`MAX_SPEEDS`] speeds.
 /// On failure returns (field, value, allowed).
 pub fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<(), (String, f64, String)> {
     if !(from.is_finite() && from >= 0.0) {
@@ -173,8 +225,26 @@ pub fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<()
     if !(to.is_finite() && to > from) {
         return Err((format!("{prefix}.to"), to, format!("must be finite and > from = {from} m/s")));
     }
-    if !(step.is_finite() && step > 0.0 && (to - from) / step <= 1e6) {
-        return Err((format!("{prefix}.step"), step, "must be > 0 with at most 10^6 speeds in the range".into()));
+    if !(step.is_finite() && step > 0.0 && (to - from) / step < MAX_SPEEDS as f64) {
+        return Err((format!("{prefix}.step"), step, format!("must be > 0 with at most {MAX_SPEEDS} speeds in the range")));
+    }
+    Ok(())
+}
+
+/// Bound on `speeds × modes⁴` of one stability analysis: the p-k and lag-state solvers' time
+/// grows with about the fourth power of the modes; 1.2·10⁷ is about 10 s on one core (3 modes:
+/// the full [`MAX_SPEEDS`]; 10 modes: 1 200 speeds; 20 modes: 75).
+pub const MAX_STABILITY_WORK: f64 = 1.2e7;
+
+/// Check that `speeds` speeds with `modes` retained modes are within [`MAX_SPEEDS`] and
+/// [`MAX_STABILITY_WORK`]; on failure says what is allowed.
+pub fn validate_work(speeds: usize, modes: usize) -> Result<(), String> {
+    let work = speeds as f64 * (modes as f64).powi(4);
+    if speeds > MAX_SPEEDS || work > MAX_STABILITY_WORK {
+        let most = ((MAX_STABILITY_WORK / (modes as f64).powi(4)) as usize).min(MAX_SPEEDS);
+        return Err(format!(
+            "{speeds} speeds with {modes} modes is more work than one analysis is bounded to: at most {most} speeds with {modes} modes (speeds × modes⁴ <= {MAX_STABILITY_WORK:e}, at most {MAX_SPEEDS} speeds); give fewer speeds (--speeds FROM:TO:STEP or analysis.speeds) or fewer modes"
+        ));
     }
     Ok(())
 }

@@ -133,6 +133,11 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
     }
     let alpha = args.alpha.to_radians();
     let responses: Vec<StaticResponse> = speeds.iter().map(|&u| problem.solve(u, alpha)).collect::<Result<_, _>>()?;
+    for r in &responses {
+        let fields = [&r.y_mid, &r.bending_angles, &r.torsion, &r.midpoint_deflection, &r.joint_deflection, &r.lift];
+        let totals = [r.root_shear_n, r.root_bending_moment_n_m, r.root_torque_n_m];
+        barchain::ensure_finite(&format!("the static response at {} m/s", r.speed_m_s), fields.into_iter().flatten().copied().chain(totals))?;
+    }
     let span = case.wing.semi_span;
     let aero = format!("{:?}", args.aero).to_lowercase();
     if let Some(path) = &args.csv {
@@ -241,14 +246,23 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
 
 /// `--speeds`, else the case's `analysis.speeds`, else 1 : (2 × divergence or 400) : 1 m/s.
 pub(super) fn flutter_speeds(text: &Option<String>, case: &Case, model: &barchain::flutter::ModalModel) -> Result<Vec<f64>, Error> {
-    Ok(match (text, case.analysis.speeds) {
+    let speeds = match (text, case.analysis.speeds) {
         (Some(text), _) => parse_speeds(text)?,
         (None, Some(r)) => speed_grid(r.from.max(1e-3), r.to, r.step),
         (None, None) => {
-            let top = divergence_speed(model)?.map_or(400.0, |u| (2.0 * u).ceil());
+            let divergence = divergence_speed(model)?;
+            let top = divergence.map_or(400.0, |u| (2.0 * u).ceil());
+            if !(top <= barchain::case::MAX_SPEEDS as f64) {
+                return Err(Error::Usage(format!(
+                    "the default speed grid 1 : 2 × divergence ({:.4e} m/s) : 1 m/s would hold {top:.4e} speeds, more than the {} allowed: give --speeds FROM:TO:STEP (or analysis.speeds) for this case",
+                    divergence.unwrap_or(f64::NAN), barchain::case::MAX_SPEEDS
+                )));
+            }
             speed_grid(1.0, top, 1.0)
         }
-    })
+    };
+    barchain::case::validate_work(speeds.len(), case.analysis.modes).map_err(Error::Usage)?;
+    Ok(speeds)
 }
 
 fn write_locus_and_plot(locus: &Option<PathBuf>, plot: &Option<PathBuf>, title: &str, result: &Stability) -> Result<(), Error> {

@@ -11,6 +11,8 @@ use std::process::ExitCode;
 
 #[path = "../cli/static_section.rs"]
 mod static_section;
+#[path = "../cli/outputs.rs"]
+mod outputs;
 
 const CASE_HELP: &str = "\
 CASE FILE (TOML; chord fractions from the leading edge, SI units):
@@ -226,6 +228,7 @@ fn speed_grid(from: f64, to: f64, step: f64) -> Vec<f64> {
 }
 
 fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
+    outputs::check_table_and_plot(("--locus", &args.locus), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     let theory = static_section::theory_of(args.aero);
     let method = static_section::method_of(args.method, args.flow)?;

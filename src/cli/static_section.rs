@@ -109,6 +109,7 @@ fn round_step(x: f64) -> f64 {
 
 /// `barchain static`.
 pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
+    super::outputs::check_table_and_plot(("--csv", &args.csv), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     if !args.alpha.is_finite() || args.alpha.abs() >= 90.0 {
         return Err(Error::Usage(format!("--alpha {}: give a finite incidence in degrees, |α| < 90", args.alpha)));
@@ -215,6 +216,7 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
 
 /// `barchain section`.
 pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
+    super::outputs::check_table_and_plot(("--locus", &args.locus), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     let theory = theory_of(args.aero);
     let method = method_of(args.method, args.flow)?;

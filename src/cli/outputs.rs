@@ -1,0 +1,41 @@
+//! Checks of the command-line output files (`--locus`, `--csv`, `--plot`), made before anything
+//! is computed: a bad output path is bad input (exit 2), found in milliseconds, not after the
+//! analysis; an input file is never written over.
+
+use barchain::Error;
+use std::path::Path;
+
+/// Refuses `path` given to `flag` when its folder is missing, it is a folder, its extension is
+/// not one of `extensions` (lower case, empty: any), or it is the case file `input`.
+pub(crate) fn check_output_file(flag: &str, path: &Path, extensions: &[&str], input: &Path) -> Result<(), Error> {
+    let refuse = |why: String| Err(Error::Usage(format!("{flag} {}: {why}", path.display())));
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    if !extensions.is_empty() && !extensions.contains(&ext.as_str()) {
+        return refuse(format!("unknown format `.{ext}`: use {}", extensions.iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(" or ")));
+    }
+    if path.is_dir() {
+        return refuse("is a folder: give a file name".into());
+    }
+    let folder = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    if !folder.is_dir() {
+        return refuse(format!("the folder {} does not exist", folder.display()));
+    }
+    if matches!((path.canonicalize(), input.canonicalize()), (Ok(a), Ok(b)) if a == b) {
+        return refuse("is the case file: it is never written over; choose another file".into());
+    }
+    Ok(())
+}
+
+/// [`check_output_file`] for the usual pair: a CSV table (any extension) and an SVG/PNG plot.
+pub(crate) fn check_table_and_plot(table: (&str, &Option<std::path::PathBuf>), plot: &Option<std::path::PathBuf>, input: &Path) -> Result<(), Error> {
+    if let Some(path) = table.1 {
+        check_output_file(table.0, path, &[], input)?;
+    }
+    if let Some(path) = plot {
+        check_output_file("--plot", path, &["svg", "png"], input)?;
+    }
+    Ok(())
+}

@@ -70,6 +70,8 @@ fn mode_counts_past_what_solves_well_are_refused_with_the_allowed_range() {
 fn stability_work_is_bounded_by_speeds_times_modes() {
     refused(&["flutter", "cases/goland.toml", "--modes", "20"], &["504 speeds with 20 modes", "at most 75 speeds"]);
     refused(&["flutter", "cases/goland.toml", "--speeds", "1:300:0.001"], &["--speeds", "at most 100000 speeds"]);
+    refused(&["modes", "cases/goland.toml", "--dense", "--segments", "5000"], &["--dense", "at most 1000"]);
+    refused(&["flutter", "cases/goland.toml", "--alpha", "1", "--quasi-linear", "--speeds", "1:400:0.01"], &["--quasi-linear", "at most 8000"]);
     let (out, _) = barchain(&["flutter", "cases/goland.toml", "--modes", "20", "--speeds", "100:170:1", "--json"]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
 }

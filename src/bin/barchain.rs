@@ -238,9 +238,7 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
         return static_section::quasi_linear_command(&args, &case, &wing, method, &speeds);
     }
     let mut result = analyse(&wing.model, method, &speeds)?;
-    check_finite_modes(&wing.modes.info)?;
-    barchain::ensure_finite("a flutter crossing", result.crossings.iter().flat_map(|c| [c.speed_m_s, c.frequency_hz, c.reduced_frequency]))?;
-    barchain::ensure_finite("the divergence speed", result.divergence_m_s)?;
+    outputs::check_finite_result(&wing.modes.info, &result)?;
     if args.check_modes {
         barchain::case::validate_work(speeds.len(), 2 * case.analysis.modes).map_err(|e| Error::Usage(format!("--check-modes: {e}")))?;
         let mut doubled = case.clone();
@@ -292,11 +290,6 @@ fn modal_convergence_warning(base: &Stability, wide: &Stability, modes: usize) -
         _ => true,
     };
     moved.then(|| format!("modal convergence: {modes} modes give flutter {}, {} modes give {}", describe(base), 2 * modes, describe(wide)))
-}
-
-/// Refuses modes with a non-finite frequency or bending fraction.
-fn check_finite_modes(modes: &[barchain::structure::ModeInfo]) -> Result<(), Error> {
-    barchain::ensure_finite("a natural mode", modes.iter().flat_map(|m| [m.frequency_hz, m.bending_fraction]))
 }
 
 fn sweep_command(args: SweepArgs) -> Result<(), Error> {
@@ -420,9 +413,14 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Modes { case, json, dense } => {
             let case = case.load()?;
             let chain = BarChain::from_case(&case, case.analysis.segments);
+            // The dense reference is O(n³): about 10 s at 1 000 segments.
+            const MAX_DENSE_SEGMENTS: usize = 1_000;
+            if dense && case.analysis.segments > MAX_DENSE_SEGMENTS {
+                return Err(Error::Usage(format!("--dense: {} segments, at most {MAX_DENSE_SEGMENTS} for the O(n³) dense reference (the banded solver takes up to {})", case.analysis.segments, barchain::case::MAX_SEGMENTS)));
+            }
             let solver = if dense { ModeSolver::Dense } else { ModeSolver::Banded };
             let modes = Modes::compute(&chain, case.analysis.modes, solver)?;
-            check_finite_modes(&modes.info)?;
+            outputs::check_finite_modes(&modes.info)?;
             if json {
                 let rep = report::ModesReport {
                     case: &case.name,

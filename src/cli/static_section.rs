@@ -224,6 +224,7 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
     let (model, modes, scaling) = tuned.section.modal_model(&case, theory)?;
     let speeds = flutter_speeds(&args.speeds, &case, &model)?;
     let result = analyse(&model, method, &speeds)?;
+    super::outputs::check_finite_result(&modes.info, &result)?;
     write_locus_and_plot(&args.locus, &args.plot, &format!("{} — typical section at {:.0} % span", case.name, 100.0 * args.at), &result)?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     if args.json {
@@ -303,6 +304,11 @@ fn flutter_report_json(
 
 /// `barchain flutter --alpha DEG --quasi-linear` (§N, §V row V9).
 pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing, method: Method, speeds: &[f64]) -> Result<(), Error> {
+    // Each speed re-solves the static response and the wind-off modes (about 1 ms at n = 200).
+    const MAX_QUASI_LINEAR_SPEEDS: usize = 8_000;
+    if speeds.len() > MAX_QUASI_LINEAR_SPEEDS {
+        return Err(Error::Usage(format!("--quasi-linear: {} speeds, at most {MAX_QUASI_LINEAR_SPEEDS} (each re-solves the static response and the modes): give a coarser --speeds", speeds.len())));
+    }
     let Some(alpha_deg) = args.alpha.filter(|_| args.quasi_linear) else {
         return Err(Error::Usage(
             "linear flutter does not depend on the incidence: --alpha needs --quasi-linear, and --quasi-linear needs --alpha DEG".into(),
@@ -321,6 +327,7 @@ pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing,
     write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     let stability = &result.stability;
+    super::outputs::check_finite_result(&wing.modes.info, stability)?;
     if args.json {
         let mut value = flutter_report_json(case, &names, &wing.modes.info, stability, &wing.scaling.source)?;
         let tips: Vec<Value> = result

@@ -99,6 +99,8 @@ fn two_concurrent_resumes_one_proceeds_the_other_is_refused_naming_its_pid() {
     refused(&blocked, &["locked", &format!("pid {}", std::process::id()), "out.csv.lock"]);
     assert_eq!(std::fs::read(dir.path().join("out.csv.partial")).expect("partial"), partial);
     drop(held);
+    // A lock file left by a killed run (its pid inside, no lock held) blocks nothing.
+    std::fs::write(lock_path(&dir.path().join("out.csv")), "999999\n").expect("stale lock");
 
     // Two at once: the lock decides; the loser names the winner.
     let spawn = || {

@@ -301,6 +301,7 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     });
     let mode = WriteMode { resume: args.resume, force: args.force, inputs: vec![args.spec.clone(), spec.case_path().to_path_buf()] };
     dataset::check_output_location(&out, &mode.inputs)?;
+    let lock = dataset::OutputLock::acquire(&out)?;
     let case = Case::load(spec.case_path())?;
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
     let designs = Designs::new(&spec, &base)?;
@@ -320,7 +321,7 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     }
     let backend = ScreenBackend::open(args.backend)?;
     let identity = RunIdentity::of(&spec, shard)?;
-    let mut writer = match DatasetWriter::open_with(&out, &designs, identity, &mode) {
+    let mut writer = match DatasetWriter::open_with(lock, &designs, identity, &mode) {
         Err(SweepError::AlreadyComplete { path }) => {
             eprintln!("{}: already complete (see {}); nothing to resume", path.display(), barchain::sweep::manifest::manifest_path(&path).display());
             return Ok(());

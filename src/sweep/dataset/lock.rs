@@ -23,6 +23,7 @@ pub fn lock_path(out: &Path) -> PathBuf {
 /// The exclusive lock on a dataset's output, released (and its file removed) on drop.
 #[derive(Debug)]
 pub struct OutputLock {
+    out: PathBuf,
     path: PathBuf,
     file: File,
 }
@@ -58,7 +59,7 @@ impl OutputLock {
                 Err(TryLockError::Error(e)) => return Err(cannot(e)),
             }
             if same_file(&file, &path) {
-                let mut lock = OutputLock { path: path.clone(), file };
+                let mut lock = OutputLock { out: out.to_path_buf(), path: path.clone(), file };
                 lock.write_pid().map_err(cannot)?;
                 return Ok(lock);
             }
@@ -67,6 +68,11 @@ impl OutputLock {
             path: path.clone(),
             holder: holder_of(&path),
         })
+    }
+
+    /// The dataset this lock is for.
+    pub fn out(&self) -> &Path {
+        &self.out
     }
 
     fn write_pid(&mut self) -> std::io::Result<()> {

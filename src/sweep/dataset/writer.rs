@@ -57,15 +57,19 @@ pub struct DatasetWriter<'d> {
 }
 
 impl<'d> DatasetWriter<'d> {
-    /// [`DatasetWriter::open_with`] with `resume` only: no `--force`, no inputs to protect.
+    /// [`DatasetWriter::open_with`] with `resume` only (no `--force`, no inputs to protect),
+    /// after checking the output location and taking its lock.
     pub fn open(out: &Path, designs: &'d Designs, identity: RunIdentity, resume: bool) -> Result<Self, SweepError> {
+        check_output_location(out, &[])?;
         let mode = WriteMode { resume, ..WriteMode::default() };
-        Self::open_with(out, designs, identity, &mode)
+        Self::open_with(OutputLock::acquire(out)?, designs, identity, &mode)
     }
 
-    /// Starts (or with `mode.resume`, continues) the dataset `out` for the designs of
-    /// `identity.shard`, after checking the output location ([`check_output_location`]) and
-    /// taking its lock ([`SweepError::Locked`] when another process writes it).
+    /// Starts (or with `mode.resume`, continues) the dataset `lock.out()` for the designs of
+    /// `identity.shard`. The caller has taken the output's lock ([`OutputLock::acquire`],
+    /// refused while another process writes it) as soon as it knew the output, so that a second
+    /// writer is refused before anything is computed; the output location is checked again
+    /// ([`check_output_location`]) under the lock.
     ///
     /// Without `resume`, an existing `OUT.partial` is refused (it holds an interrupted run's
     /// work) unless `force`, which starts over. With `resume`, the partial file and its sidecar
@@ -78,7 +82,8 @@ impl<'d> DatasetWriter<'d> {
     ///
     /// Test hook: when `BARCHAIN_ABORT_AFTER_CHUNKS=k` is set, the writer commits `k` chunks,
     /// then writes half of the next one and returns [`SweepError::Interrupted`], as a kill would.
-    pub fn open_with(out: &Path, designs: &'d Designs, identity: RunIdentity, mode: &WriteMode) -> Result<Self, SweepError> {
+    pub fn open_with(lock: OutputLock, designs: &'d Designs, identity: RunIdentity, mode: &WriteMode) -> Result<Self, SweepError> {
+        let out = &lock.out().to_path_buf();
         let abort_after_chunks = match std::env::var(ABORT_AFTER_CHUNKS_VAR) {
             Ok(text) => Some(text.trim().parse::<usize>().map_err(|_| {
                 setting_error(ABORT_AFTER_CHUNKS_VAR, &text, "must be a non-negative integer (chunks to commit before a simulated kill)")
@@ -86,7 +91,6 @@ impl<'d> DatasetWriter<'d> {
             Err(_) => None,
         };
         check_output_location(out, &mode.inputs)?;
-        let lock = OutputLock::acquire(out)?;
         let partial = partial_path(out);
         let expected = Progress::new(
             identity.spec_hash.clone(),

@@ -83,6 +83,7 @@ for ((run = 1; run <= runs; run++)); do
         rc=$?
         class=$(classify "$rc" "$work/out" "$work/err")
         seen[$class]=$((seen[$class] + 1))
+        [ "$class" = failed ] && echo "note: exit 1 (analysis failure) for barchain $command: $(tail -n 1 "$work/err")" >&2
         case $class in ok|bad_input|failed) ;; *)
             keep="$failures/run$run-${command%% *}"
             mkdir -p "$keep"; cp "$work/case.toml" "$work/out" "$work/err" "$keep/"

@@ -255,7 +255,7 @@ pub(super) fn flutter_speeds(text: &Option<String>, case: &Case, model: &barchai
         (None, None) => {
             let divergence = divergence_speed(model)?;
             let top = divergence.map_or(400.0, |u| (2.0 * u).ceil());
-            if !(top <= barchain::case::MAX_SPEEDS as f64) {
+            if top.is_nan() || top > barchain::case::MAX_SPEEDS as f64 {
                 return Err(Error::Usage(format!(
                     "the default speed grid 1 : 2 × divergence ({:.4e} m/s) : 1 m/s would hold {top:.4e} speeds, more than the {} allowed: give --speeds FROM:TO:STEP (or analysis.speeds) for this case",
                     divergence.unwrap_or(f64::NAN), barchain::case::MAX_SPEEDS

@@ -335,7 +335,11 @@ fn merged_manifest(parts: &[Part], rows: usize) -> Manifest {
         }
     }
     manifest.backend = backends.into_iter().collect::<Vec<_>>().join("+");
-    manifest.add_backends(parts.iter().flat_map(|p| p.manifest.backends.iter().cloned()));
+    // A part written before manifests listed `backends` names its backend only.
+    manifest.add_backends(parts.iter().flat_map(|p| match p.manifest.backends.is_empty() {
+        true => vec![p.manifest.backend.clone()],
+        false => p.manifest.backends.clone(),
+    }));
     manifest.adapter =
         (!adapters.is_empty()).then(|| adapters.into_iter().collect::<Vec<_>>().join("; "));
     manifest.shard = Shard::WHOLE;

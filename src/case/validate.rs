@@ -176,7 +176,7 @@ impl Case {
             let ratio = high.0 / low.0;
             if !(ratio.is_finite() && ratio <= MAX_STIFFNESS_RATIO) {
                 return Err(invalid(&low.1, format!("{:e}", low.2), &format!(
-                    "makes the chain ill-conditioned: its stiffness/inertia {:.3e} (EI/(mass·l⁴) or GJ/(inertia·l²)) is {ratio:.1e} times below {}'s {:.3e}, beyond the {MAX_STIFFNESS_RATIO:e} that f64 eigen solutions resolve (check the units)",
+                    "makes the chain ill-conditioned: its stiffness/inertia {:.3e} (EI/(mass·l⁴) or GJ/(inertia·l²), l = wing.semi_span = {span:e} m) is {ratio:.1e} times below {}'s {:.3e}, beyond the {MAX_STIFFNESS_RATIO:e} that f64 eigen solutions resolve (check the units)",
                     low.0, high.1, high.0
                 )));
             }

@@ -83,3 +83,26 @@ fn bad_output_files_are_refused_before_the_analysis() {
     refused(&["static", "cases/goland.toml", "--alpha", "1", "--csv", "no/such/folder/x.csv"], &["does not exist"]);
     refused(&["static", "cases/goland.toml", "--alpha", "1", "--plot", "cases"], &["--plot cases", "unknown format"]);
 }
+
+/// Frequencies of `modes --json` with `extra` arguments.
+fn frequencies(extra: &[&str]) -> Vec<f64> {
+    let mut args = vec!["modes", "cases/goland.toml", "--json"];
+    args.extend_from_slice(extra);
+    let (out, _) = barchain(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    report["modes"].as_array().expect("modes").iter().map(|m| m["frequency_hz"].as_f64().expect("number")).collect()
+}
+
+#[test]
+fn structures_just_inside_the_conditioning_bound_solve_alike_with_the_banded_and_dense_solvers() {
+    // Goland's bending EI/(m l⁴) is 198 s⁻²; these GJ put the torsion value 5·10⁷ times above
+    // and below it, inside the 10⁸ bound.
+    for gj in ["structure.GJ=2.7e12", "structure.GJ=1.1e-3"] {
+        let banded = frequencies(&["--set", gj]);
+        let dense = frequencies(&["--set", gj, "--dense"]);
+        for (b, d) in banded.iter().zip(&dense) {
+            assert!((b - d).abs() <= 1e-6 * d.abs(), "{gj}: banded {banded:?} vs dense {dense:?}");
+        }
+    }
+}

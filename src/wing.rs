@@ -26,23 +26,37 @@ pub enum Error {
     /// Output could not be written.
     #[error("{0}")]
     Output(String),
+    /// An analysis produced a non-finite number (never printed at exit 0).
+    #[error("analysis failed: {0}")]
+    NonFinite(String),
     /// A sweep failed (spec, dataset, resume, shard, merge).
     #[error(transparent)]
     Sweep(#[from] crate::sweep::SweepError),
 }
 
 impl Error {
-    /// 2 for bad input (case, refused aero model, usage), 1 for failures.
+    /// 2 for bad input (case, refused aero model, usage, spec, run setting, output location,
+    /// a locked output, a refused resume or merge), 1 for an analysis or I/O that fails; 0 for
+    /// a `--resume` of a finished dataset (nothing to do).
     pub fn exit_code(&self) -> u8 {
+        use crate::sweep::SweepError as S;
         match self {
             Error::Case(_) | Error::Aero(_) | Error::Usage(_) => 2,
+            Error::Sweep(S::AlreadyComplete { .. }) => 0,
             Error::Sweep(
-                crate::sweep::SweepError::Parse { .. }
-                | crate::sweep::SweepError::Invalid { .. }
-                | crate::sweep::SweepError::Setting { .. },
+                S::Parse { .. } | S::Invalid { .. } | S::Setting { .. } | S::Output { .. } | S::Locked { .. } | S::Dataset { .. },
             ) => 2,
             _ => 1,
         }
+    }
+}
+
+/// Refuses non-finite `values` of an output (`what` names it): a result with NaN or ∞ in it is
+/// a failed analysis ([`Error::NonFinite`], exit 1), never printed as a success.
+pub fn ensure_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), Error> {
+    match values.into_iter().find(|v| !v.is_finite()) {
+        Some(bad) => Err(Error::NonFinite(format!("{what} came out as {bad}: the case is beyond what the solvers resolve"))),
+        None => Ok(()),
     }
 }
 

@@ -133,7 +133,9 @@ impl Cluster {
 
     /// `barchain sweep spec.toml --slurm 4 --submit`; records and returns the array and merge job ids.
     fn submit(&mut self) -> (String, String) {
-        let output = Command::new(BARCHAIN).current_dir(self.dir.path()).env("SLURM_CONF", &self.conf)
+        // sbatch exports the environment to the tasks: 40 ms after each one-design chunk keeps a
+        // task running for seconds, so the cancel below lands mid-run on any machine.
+        let output = Command::new(BARCHAIN).current_dir(self.dir.path()).env("SLURM_CONF", &self.conf).env(barchain::sweep::CHUNK_DELAY_VAR, "40")
             .args(["sweep", "spec.toml", "--out", "out.csv", "--backend", "cpu", "--chunk", "1", "--slurm", "4", "--submit"])
             .args(["--slurm-opt", "time=00:10:00"]).output().expect("run barchain");
         let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
@@ -149,7 +151,8 @@ impl Cluster {
     fn progress(&self, task: usize) -> (usize, bool) {
         let part = self.path(&format!("out.csv.part-{task}-of-4"));
         let sidecar = std::fs::read_to_string(self.path(&format!("out.csv.part-{task}-of-4.progress.json"))).unwrap_or_default();
-        let chunks = sidecar.split("\"chunks\":").nth(1).and_then(|rest| rest.split(',').next()?.trim().parse().ok()).unwrap_or(0);
+        let progress: serde_json::Value = serde_json::from_str(&sidecar).unwrap_or_default();
+        let chunks = progress["chunks"].as_array().map_or(0, Vec::len);
         (chunks, part.exists())
     }
 
@@ -331,11 +334,11 @@ fn resume_of_a_complete_part_succeeds_without_touching_it_and_refuses_another_sh
     assert!(first.status.success(), "{}", text(&first));
     let written = std::fs::read(dir.path().join("part")).expect("part");
     let rerun = shard("1/2", true);
-    assert!(rerun.status.success() && text(&rerun).contains("part: already complete (2 designs of shard 1/2)"), "{}", text(&rerun));
+    assert!(rerun.status.success() && text(&rerun).contains("part: already complete"), "{}", text(&rerun));
     assert_eq!(std::fs::read(dir.path().join("part")).expect("part"), written);
     let other = shard("0/2", true);
-    assert_eq!(other.status.code(), Some(1), "{}", text(&other));
-    assert!(text(&other).contains("holds shard 1/2 (this run is shard 0/2)"), "{}", text(&other));
+    assert_eq!(other.status.code(), Some(2), "{}", text(&other));
+    assert!(text(&other).contains("exists already"), "{}", text(&other));
     assert_eq!(std::fs::read(dir.path().join("part")).expect("part"), written, "a refused resume leaves the part alone");
 }
 
@@ -409,7 +412,7 @@ fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     });
     for task in [0, 2, 3] {
         let log = cluster.task_log(&again, task);
-        assert!(log.contains(&format!("out.csv.part-{task}-of-4: already complete (100 designs")), "task {task} reran: {log}");
+        assert!(log.contains(&format!("out.csv.part-{task}-of-4: already complete")), "task {task} reran: {log}");
     }
     let log_one = cluster.task_log(&again, 1);
     let resumed_one = resumed(&log_one).expect("task 1's summary line");

@@ -13,6 +13,10 @@ use std::process::ExitCode;
 mod static_section;
 #[path = "../cli/slurm.rs"]
 mod slurm;
+#[path = "../cli/outputs.rs"]
+mod outputs;
+#[path = "../cli/sweep.rs"]
+mod sweep;
 
 const CASE_HELP: &str = "\
 CASE FILE (TOML; chord fractions from the leading edge, SI units):
@@ -64,7 +68,7 @@ enum Command {
     Section(static_section::SectionArgs),
     /// Flutter and divergence boundary of every design of a design space (grid / LHS / Sobol):
     /// screened on the GPU (or CPU), flagged designs refined in f64; CSV dataset + JSON manifest + plot.
-    Sweep(SweepArgs),
+    Sweep(sweep::SweepArgs),
     /// Join shard datasets (from `sweep --shard I/N`) into one, sorted by design index.
     Merge {
         /// Shard datasets (CSV with their .manifest.json beside them).
@@ -73,6 +77,12 @@ enum Command {
         /// Merged dataset.
         #[arg(long)]
         out: PathBuf,
+        /// Merge even when designs of the sweep are in no part (they are listed).
+        #[arg(long)]
+        allow_missing: bool,
+        /// Replace an existing dataset or manifest at --out (never a part).
+        #[arg(long)]
+        force: bool,
     },
     /// Validate a case file (and overrides) without analysing it.
     #[command(after_help = CASE_HELP)]
@@ -80,52 +90,6 @@ enum Command {
         #[command(flatten)]
         case: CaseArgs,
     },
-}
-
-/// Options of `barchain sweep`.
-#[derive(Args)]
-struct SweepArgs {
-    /// Sweep spec (TOML): case, aero, flow, speeds {from,to,step}, sampling, samples, seed, [[axis]].
-    spec: PathBuf,
-    /// Screening backend: auto (a hardware GPU if present, else CPU), gpu (any adapter, software included), cpu.
-    #[arg(long, value_enum, default_value = "auto")]
-    backend: BackendArg,
-    /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg. Default: SPEC stem + .csv.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Evaluate the designs i with i % N == I only (default from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT).
-    #[arg(long, value_name = "I/N")]
-    shard: Option<String>,
-    /// Continue an interrupted run (OUT.partial) without repeating or losing designs.
-    #[arg(long)]
-    resume: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// Designs per chunk (the unit written at once, and the most a kill can lose).
-    #[arg(long, default_value_t = 256)]
-    chunk: usize,
-    /// Skip the summary plot (the SLURM array tasks do; their merge job draws it).
-    #[arg(long)]
-    no_plot: bool,
-    /// Write the sweep as a SLURM array job of N tasks (shard I/N into OUT.part-I-of-N) plus a
-    /// merge job into OUT that waits for them (afterok): scripts in OUT.slurm/. See README.
-    #[arg(long, value_name = "N", conflicts_with_all = ["shard", "resume"])]
-    slurm: Option<usize>,
-    /// With --slurm: an sbatch option for the jobs (time=02:00:00, partition=P, account=A,
-    /// mem=4G …), or throttle=K for at most K tasks at once (the array's %K). Repeatable.
-    #[arg(long = "slurm-opt", value_name = "KEY=VALUE", requires = "slurm")]
-    slurm_opts: Vec<String>,
-    /// With --slurm: submit both jobs through sbatch and print their ids.
-    #[arg(long, requires = "slurm")]
-    submit: bool,
-}
-
-#[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
-enum BackendArg {
-    Auto,
-    Gpu,
-    Cpu,
 }
 
 /// Options of `barchain flutter`.
@@ -233,6 +197,7 @@ fn speed_grid(from: f64, to: f64, step: f64) -> Vec<f64> {
 }
 
 fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
+    outputs::check_table_and_plot(("--locus", &args.locus), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     let theory = static_section::theory_of(args.aero);
     let method = static_section::method_of(args.method, args.flow)?;
@@ -242,7 +207,9 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
         return static_section::quasi_linear_command(&args, &case, &wing, method, &speeds);
     }
     let mut result = analyse(&wing.model, method, &speeds)?;
+    outputs::check_finite_result(&wing.modes.info, &result)?;
     if args.check_modes {
+        barchain::case::validate_work(speeds.len(), 2 * case.analysis.modes).map_err(|e| Error::Usage(format!("--check-modes: {e}")))?;
         let mut doubled = case.clone();
         doubled.analysis.modes = 2 * case.analysis.modes;
         let wide = analyse(&Wing::build(&doubled, theory)?.model, method, &speeds)?;
@@ -283,129 +250,19 @@ fn modal_convergence_warning(base: &Stability, wide: &Stability, modes: usize) -
     moved.then(|| format!("modal convergence: {modes} modes give flutter {}, {} modes give {}", describe(base), 2 * modes, describe(wide)))
 }
 
-fn sweep_command(args: SweepArgs) -> Result<(), Error> {
-    use barchain::sweep::{self, engine::Evaluator, DatasetWriter, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepSpec};
-    let started = std::time::Instant::now();
-    let spec = SweepSpec::load(&args.spec)?;
-    let case = Case::load(spec.case_path())?;
-    let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
-    let designs = Designs::new(&spec, &base)?;
-    let shard = match &args.shard {
-        Some(text) => Shard::parse(text)?,
-        None => Shard::from_env()?.unwrap_or(Shard::WHOLE),
-    };
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
-    });
-    if let Some(tasks) = args.slurm {
-        return slurm::slurm_command(&args, tasks, &out, designs.len());
-    }
-    let identity = RunIdentity { spec_hash: spec.spec_hash()?, shard };
-    let finished = if args.resume { sweep::resume::finished_dataset(&out, &identity)? } else { None };
-    if let Some(done) = finished {
-        eprintln!("{}: already complete ({} designs of shard {}): nothing to do", out.display(), done.counts.designs, done.shard);
-        return Ok(());
-    }
-    let backend = ScreenBackend::open(args.backend)?;
-    let evaluator = Evaluator::new(&spec, case, &designs)?;
-    let mut writer = DatasetWriter::open(&out, &designs, identity, args.resume)?;
-    let options = RunOptions { chunk_size: args.chunk.max(1), quiet: args.quiet };
-    let summary = sweep::run_sweep(&mut writer, &options, |chunk| backend.evaluate(&evaluator, chunk))?;
-    let mut manifest = Manifest::new(&spec, backend.name(), backend.adapter())?;
-    manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
-    manifest.timings_s.insert("write".into(), summary.write_s);
-    for (phase, seconds) in evaluator.times.seconds() {
-        manifest.timings_s.insert(phase.into(), seconds);
-    }
-    let (eigenproblems, core_designs) = evaluator.times.counts();
-    let wall = summary.elapsed_s.max(f64::MIN_POSITIVE);
-    manifest.throughput.insert("designs_per_s".into(), summary.evaluated as f64 / wall);
-    manifest.throughput.insert("screen_eigenproblems_per_s".into(), eigenproblems as f64 / wall);
-    manifest.throughput.insert("core_designs".into(), core_designs as f64);
-    manifest.timings_s.insert("total".into(), started.elapsed().as_secs_f64());
-    let manifest = writer.finish(manifest)?;
-    let plot = if args.no_plot { String::new() } else { format!("; plot {}", sweep::write_summary_plot(&out, &spec)?.display()) };
-    let counts = &manifest.counts;
-    if counts.modes_unconverged > 0 {
-        eprintln!(
-            "warning: modal convergence: {} of {} designs re-run with twice the modes moved their flutter speed by more than 2 % or changed mode (flag modes_unconverged); retain more modes (analysis.modes)",
-            counts.modes_unconverged, counts.modes_checked
-        );
-    }
-    eprintln!(
-        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backend {} — {:.2} s{plot}",
-        out.display(), manifest.counts.designs, summary.evaluated, summary.already_done,
-        manifest.counts.flagged, manifest.counts.refined, manifest.backend, started.elapsed().as_secs_f64()
-    );
-    Ok(())
-}
-
-/// The screening backend of a sweep.
-enum ScreenBackend {
-    Cpu,
-    #[cfg(feature = "gpu")]
-    Gpu(Box<barchain::gpu::GpuScreen>),
-}
-
-impl ScreenBackend {
-    /// `cpu`; `auto`: a hardware adapter if there is one, else the CPU; `gpu`: any adapter,
-    /// software (llvmpipe) included, or an error.
-    fn open(choice: BackendArg) -> Result<ScreenBackend, Error> {
-        match choice {
-            BackendArg::Cpu => Ok(ScreenBackend::Cpu),
-            #[cfg(feature = "gpu")]
-            BackendArg::Auto | BackendArg::Gpu => {
-                let allow_software = choice == BackendArg::Gpu;
-                match barchain::gpu::GpuScreen::new(allow_software) {
-                    Ok(Some(gpu)) => Ok(ScreenBackend::Gpu(Box::new(gpu))),
-                    Ok(None) if choice == BackendArg::Auto => Ok(ScreenBackend::Cpu),
-                    Ok(None) => Err(Error::Usage("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
-                    Err(e) if choice == BackendArg::Auto => {
-                        eprintln!("notice: GPU adapter unusable ({e}); screening on the CPU");
-                        Ok(ScreenBackend::Cpu)
-                    }
-                    Err(e) => Err(Error::Output(format!("--backend gpu: {e}"))),
-                }
-            }
-            #[cfg(not(feature = "gpu"))]
-            BackendArg::Auto => Ok(ScreenBackend::Cpu),
-            #[cfg(not(feature = "gpu"))]
-            BackendArg::Gpu => Err(Error::Usage("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
-        }
-    }
-
-    fn evaluate(&self, evaluator: &barchain::sweep::engine::Evaluator, chunk: &[usize]) -> Result<Vec<barchain::sweep::DesignResult>, barchain::sweep::SweepError> {
-        match self {
-            ScreenBackend::Cpu => evaluator.evaluate_cpu(chunk),
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(gpu) => evaluator.evaluate_gpu(chunk, gpu),
-        }
-    }
-
-    fn name(&self) -> &'static str {
-        match self {
-            ScreenBackend::Cpu => "cpu",
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(_) => "gpu",
-        }
-    }
-
-    fn adapter(&self) -> Option<String> {
-        match self {
-            ScreenBackend::Cpu => None,
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(gpu) => Some(gpu.adapter_summary()),
-        }
-    }
-}
-
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Modes { case, json, dense } => {
             let case = case.load()?;
             let chain = BarChain::from_case(&case, case.analysis.segments);
+            // The dense reference is O(n³): about 10 s at 1 000 segments.
+            const MAX_DENSE_SEGMENTS: usize = 1_000;
+            if dense && case.analysis.segments > MAX_DENSE_SEGMENTS {
+                return Err(Error::Usage(format!("--dense: {} segments, at most {MAX_DENSE_SEGMENTS} for the O(n³) dense reference (the banded solver takes up to {})", case.analysis.segments, barchain::case::MAX_SEGMENTS)));
+            }
             let solver = if dense { ModeSolver::Dense } else { ModeSolver::Banded };
             let modes = Modes::compute(&chain, case.analysis.modes, solver)?;
+            outputs::check_finite_modes(&modes.info)?;
             if json {
                 let rep = report::ModesReport {
                     case: &case.name,
@@ -422,11 +279,11 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Flutter(args) => flutter_command(args)?,
         Command::Static(args) => static_section::static_command(args)?,
         Command::Section(args) => static_section::section_command(args)?,
-        Command::Sweep(args) => sweep_command(args)?,
-        Command::Merge { parts, out } => {
-            let report = barchain::sweep::merge(&parts, &out)?;
+        Command::Sweep(args) => sweep::sweep_command(args)?,
+        Command::Merge { parts, out, allow_missing, force } => {
+            let report = barchain::sweep::merge(&parts, &out, barchain::sweep::MergeOptions { allow_missing, force })?;
             let plot = barchain::sweep::write_summary_plot(&out, &report.manifest.spec)?;
-            println!("{}: {report:?}; plot {}", out.display(), plot.display());
+            println!("{report}; plot {}", plot.display());
         }
         Command::Check { case } => {
             let path = case.case.clone();

@@ -2,7 +2,7 @@
 //! writes the batch scripts of `barchain::sweep::slurm` and submits them. A child module of the
 //! CLI, so it reads the sweep's own arguments.
 
-use super::SweepArgs;
+use super::sweep::SweepArgs;
 use barchain::sweep::slurm::{self, SlurmOptions, SlurmPlan};
 use barchain::Error;
 use std::path::{absolute, Path};

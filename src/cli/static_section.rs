@@ -109,6 +109,7 @@ fn round_step(x: f64) -> f64 {
 
 /// `barchain static`.
 pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
+    super::outputs::check_table_and_plot(("--csv", &args.csv), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     if !args.alpha.is_finite() || args.alpha.abs() >= 90.0 {
         return Err(Error::Usage(format!("--alpha {}: give a finite incidence in degrees, |α| < 90", args.alpha)));
@@ -133,6 +134,11 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
     }
     let alpha = args.alpha.to_radians();
     let responses: Vec<StaticResponse> = speeds.iter().map(|&u| problem.solve(u, alpha)).collect::<Result<_, _>>()?;
+    for r in &responses {
+        let fields = [&r.y_mid, &r.bending_angles, &r.torsion, &r.midpoint_deflection, &r.joint_deflection, &r.lift];
+        let totals = [r.root_shear_n, r.root_bending_moment_n_m, r.root_torque_n_m];
+        barchain::ensure_finite(&format!("the static response at {} m/s", r.speed_m_s), fields.into_iter().flatten().copied().chain(totals))?;
+    }
     let span = case.wing.semi_span;
     let aero = format!("{:?}", args.aero).to_lowercase();
     if let Some(path) = &args.csv {
@@ -210,6 +216,7 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
 
 /// `barchain section`.
 pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
+    super::outputs::check_table_and_plot(("--locus", &args.locus), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     let theory = theory_of(args.aero);
     let method = method_of(args.method, args.flow)?;
@@ -217,6 +224,7 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
     let (model, modes, scaling) = tuned.section.modal_model(&case, theory)?;
     let speeds = flutter_speeds(&args.speeds, &case, &model)?;
     let result = analyse(&model, method, &speeds)?;
+    super::outputs::check_finite_result(&modes.info, &result)?;
     write_locus_and_plot(&args.locus, &args.plot, &format!("{} — typical section at {:.0} % span", case.name, 100.0 * args.at), &result)?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     if args.json {
@@ -241,14 +249,23 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
 
 /// `--speeds`, else the case's `analysis.speeds`, else 1 : (2 × divergence or 400) : 1 m/s.
 pub(super) fn flutter_speeds(text: &Option<String>, case: &Case, model: &barchain::flutter::ModalModel) -> Result<Vec<f64>, Error> {
-    Ok(match (text, case.analysis.speeds) {
+    let speeds = match (text, case.analysis.speeds) {
         (Some(text), _) => parse_speeds(text)?,
         (None, Some(r)) => speed_grid(r.from.max(1e-3), r.to, r.step),
         (None, None) => {
-            let top = divergence_speed(model)?.map_or(400.0, |u| (2.0 * u).ceil());
+            let divergence = divergence_speed(model)?;
+            let top = divergence.map_or(400.0, |u| (2.0 * u).ceil());
+            if top.is_nan() || top > barchain::case::MAX_SPEEDS as f64 {
+                return Err(Error::Usage(format!(
+                    "the default speed grid 1 : 2 × divergence ({:.4e} m/s) : 1 m/s would hold {top:.4e} speeds, more than the {} allowed: give --speeds FROM:TO:STEP (or analysis.speeds) for this case",
+                    divergence.unwrap_or(f64::NAN), barchain::case::MAX_SPEEDS
+                )));
+            }
             speed_grid(1.0, top, 1.0)
         }
-    })
+    };
+    barchain::case::validate_work(speeds.len(), case.analysis.modes).map_err(Error::Usage)?;
+    Ok(speeds)
 }
 
 fn write_locus_and_plot(locus: &Option<PathBuf>, plot: &Option<PathBuf>, title: &str, result: &Stability) -> Result<(), Error> {
@@ -288,6 +305,11 @@ pub(super) fn flutter_report_json(
 
 /// `barchain flutter --alpha DEG --quasi-linear` (§N, §V row V9).
 pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing, method: Method, speeds: &[f64]) -> Result<(), Error> {
+    // Each speed re-solves the static response and the wind-off modes (about 1 ms at n = 200).
+    const MAX_QUASI_LINEAR_SPEEDS: usize = 8_000;
+    if speeds.len() > MAX_QUASI_LINEAR_SPEEDS {
+        return Err(Error::Usage(format!("--quasi-linear: {} speeds, at most {MAX_QUASI_LINEAR_SPEEDS} (each re-solves the static response and the modes): give a coarser --speeds", speeds.len())));
+    }
     let Some(alpha_deg) = args.alpha.filter(|_| args.quasi_linear) else {
         return Err(Error::Usage(
             "linear flutter does not depend on the incidence: --alpha needs --quasi-linear, and --quasi-linear needs --alpha DEG".into(),
@@ -306,6 +328,7 @@ pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing,
     write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     let stability = &result.stability;
+    super::outputs::check_finite_result(&wing.modes.info, stability)?;
     if args.json {
         let mut value = flutter_report_json(case, &names, &wing.modes.info, stability, &wing.scaling.source)?;
         let tips: Vec<Value> = result

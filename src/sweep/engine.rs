@@ -7,7 +7,7 @@
 use super::dataset::{Backend, DesignResult, Flag};
 use super::designs::Designs;
 use super::screen::{self, ScreenPoint};
-use super::spec::{AeroModel, FlowModel, SweepSpec};
+use super::spec::{FlowModel, SweepSpec};
 use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
@@ -95,11 +95,7 @@ impl<'a> Evaluator<'a> {
         for index in 0..designs.len() {
             design_case(&base, designs, index)?;
         }
-        let theory = match spec.aero() {
-            AeroModel::Sst => StripTheory::Sst,
-            AeroModel::Tst => StripTheory::Tst,
-            AeroModel::Mst => StripTheory::Mst,
-        };
+        let theory: StripTheory = spec.aero().into();
         let method = match spec.flow() {
             FlowModel::Unsteady => Method::Ss,
             FlowModel::Squ => Method::P,

@@ -15,7 +15,6 @@ pub mod engine;
 pub mod manifest;
 pub mod merge;
 pub mod plot;
-pub mod resume;
 pub mod screen;
 pub mod slurm;
 pub mod spec;
@@ -26,10 +25,10 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity};
+pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, WriteMode};
 pub use designs::{BaseValues, DesignSet, Designs, Shard};
 pub use manifest::{Counts, Manifest};
-pub use merge::{merge, MergeReport};
+pub use merge::{merge, MergeOptions, MergeReport};
 pub use plot::write_summary_plot;
 pub use spec::SweepSpec;
 
@@ -90,6 +89,29 @@ pub enum SweepError {
         /// What is wrong and what to do about it.
         message: String,
     },
+    /// The output location is unusable (no folder, a folder, not writable, one of the run's
+    /// inputs) or holds files the run would replace without `--force`.
+    #[error("{path}: {message}")]
+    Output {
+        /// The file or folder concerned.
+        path: PathBuf,
+        /// What is wrong and what to do about it.
+        message: String,
+    },
+    /// Another process holds the output's lock: it is writing the same dataset.
+    #[error("{path}: the output is locked by another barchain run ({holder}); wait for it to finish, or stop it and run again with --resume")]
+    Locked {
+        /// The lock file.
+        path: PathBuf,
+        /// Who holds it (`pid 1234`).
+        holder: String,
+    },
+    /// `--resume` found the dataset already finished: there is nothing to do.
+    #[error("{path}: the dataset is already complete (with its manifest); nothing to resume")]
+    AlreadyComplete {
+        /// The finished dataset.
+        path: PathBuf,
+    },
     /// The evaluator broke its contract (one row per requested design, in order).
     #[error("evaluator: {message}")]
     Evaluator {
@@ -113,6 +135,10 @@ pub enum SweepError {
         message: String,
     },
 }
+
+/// Test hook: milliseconds to pause after each committed chunk, so that a test (the SLURM one)
+/// can stop a run mid-way whatever the machine's speed. Unset in normal use.
+pub const CHUNK_DELAY_VAR: &str = "BARCHAIN_CHUNK_DELAY_MS";
 
 /// How [`run_sweep`] chunks and reports its work.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -165,6 +191,7 @@ where
     let mut pending = writer.pending_designs();
     let mut evaluated = 0;
     let mut write_s = 0.0;
+    let chunk_delay = std::env::var(CHUNK_DELAY_VAR).ok().and_then(|ms| ms.parse().ok()).map(std::time::Duration::from_millis);
     loop {
         let chunk: Vec<usize> = pending.by_ref().take(options.chunk_size).collect();
         if chunk.is_empty() {
@@ -177,6 +204,9 @@ where
         write_s += writing.elapsed().as_secs_f64();
         evaluated += chunk.len();
         progress.inc(chunk.len() as u64);
+        if let Some(pause) = chunk_delay {
+            std::thread::sleep(pause);
+        }
     }
     progress.finish_and_clear();
     Ok(RunSummary {

@@ -9,6 +9,7 @@ pub mod aero;
 pub mod case;
 pub mod eig;
 pub mod flutter;
+pub mod gradient;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod report;

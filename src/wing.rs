@@ -65,10 +65,29 @@ impl Wing {
     /// Discretise, extract `case.analysis.modes` modes (banded solver) and build the modal
     /// model for a strip theory.
     pub fn build(case: &Case, theory: StripTheory) -> Result<Wing, Error> {
+        Wing::assemble(case, theory, None)
+    }
+
+    /// The wing of a nearby `case` (a perturbed design, §G2): like [`Wing::build`], but the
+    /// modes of `self` are reused when the bar chain is unchanged (aero and density fields) and
+    /// its 3-D scaling when the planform, the aero options and the strips are unchanged
+    /// (structural fields). `theory` must be the one `self` was built with.
+    pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<Wing, Error> {
+        Wing::assemble(case, theory, Some(self))
+    }
+
+    fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>) -> Result<Wing, Error> {
         let chain = BarChain::from_case(case, case.analysis.segments);
-        let modes = Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?;
+        let modes = match near {
+            Some(w) if w.chain == chain && w.case.analysis.modes == case.analysis.modes => w.modes.clone(),
+            _ => Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?,
+        };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
-        let scaling = Scaling::for_case(case, theory, &y_mid)?;
+        let same_strips = |w: &Wing| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());
+        let scaling = match near {
+            Some(w) if w.case.wing == case.wing && w.case.aero == case.aero && same_strips(w) => w.scaling.clone(),
+            _ => Scaling::for_case(case, theory, &y_mid)?,
+        };
         let model = modal_model(case, &chain, &modes, &scaling);
         Ok(Wing { case: case.clone(), chain, modes, scaling, model })
     }

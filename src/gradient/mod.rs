@@ -1,0 +1,209 @@
+//! Flutter-speed, flutter-frequency and divergence-speed gradients with respect to any numeric
+//! case field (theory.md §G): the implicit-function derivative of the critical root at the
+//! crossing, with `∂λ/∂U` exact from eigenvectors (§G1) and `∂λ/∂p` a central difference of the
+//! modal model's eigenvalue at fixed speed (§G2), checked at two steps (§G3); non-smooth points
+//! are flagged, never differentiated (§G4).
+
+mod parameter;
+mod root;
+
+pub use parameter::{Parameter, RELATIVE_STEP};
+
+use crate::aero::StripTheory;
+use crate::flutter::eigen::C64;
+use crate::flutter::{CrossingKind, Flow, Method, Stability};
+use crate::{Error, Wing};
+use serde::ser::{Serialize, SerializeMap, Serializer};
+use std::f64::consts::TAU;
+
+/// Two crossings closer than this fraction of the flutter speed make it non-smooth (§G4).
+pub const CROSSING_SEPARATION: f64 = 1e-3;
+/// Smallest accepted dimensionless slope `U ∂Re λ/∂U / |λ|` at the crossing (§G4): below it the
+/// root is tangent to the axis (a hump just appearing or vanishing).
+pub const MIN_CROSSING_SLOPE: f64 = 1e-3;
+/// A local damping maximum below the flutter speed under this damping ratio is a hump about to
+/// cross, where the flutter speed jumps (§G4).
+pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
+/// Accepted relative disagreement of the derivatives from steps `h` and `h/2` (§G3).
+pub const STEP_AGREEMENT: f64 = 1e-3;
+/// Plus this absolute disagreement, in output per relative change of the parameter's natural
+/// scale: ten times the difference noise of the banded modes (§G3).
+pub const ELASTICITY_FLOOR: f64 = 1e-4;
+
+/// Derivatives of one parameter, per unit of the parameter (SI; per unit relative change for a
+/// group). `None` where undefined (no flutter / divergence, or flagged non-smooth).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Sensitivity {
+    /// `dU_F/dp` [m/s per unit].
+    pub flutter_speed_m_s: Option<f64>,
+    /// `df_F/dp` [Hz per unit].
+    pub flutter_frequency_hz: Option<f64>,
+    /// `dU_D/dp` [m/s per unit].
+    pub divergence_speed_m_s: Option<f64>,
+}
+
+/// The gradients of one analysis: serialised as a map from parameter name to [`Sensitivity`].
+#[derive(Clone, Debug, Default)]
+pub struct Gradients {
+    /// One entry per parameter, in the order asked.
+    pub entries: Vec<(String, Sensitivity)>,
+    /// Why some derivatives are `None` although the quantity exists (`gradient_nonsmooth`).
+    pub nonsmooth: Vec<String>,
+}
+
+impl Serialize for Gradients {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.entries.len()))?;
+        for (name, s) in &self.entries {
+            map.serialize_entry(name, s)?;
+        }
+        map.end()
+    }
+}
+
+/// The critical root at the flutter point and its exact speed derivative (§G1).
+struct FlutterRoot {
+    speed: f64,
+    lambda: C64,
+    d_speed: C64,
+}
+
+/// Gradients of the flutter point and divergence speed found by `stability` (an [`analyse`]
+/// of `wing.model` with `method`) for each parameter (§G).
+///
+/// [`analyse`]: crate::flutter::analyse
+pub fn gradients(wing: &Wing, theory: StripTheory, method: Method, stability: &Stability, parameters: &[Parameter]) -> Result<Gradients, Error> {
+    let flow = if method == Method::P { Flow::Squ } else { Flow::Unsteady };
+    let mut nonsmooth = Vec::new();
+    let flutter = flutter_root(wing, flow, stability, &mut nonsmooth);
+    let divergence = stability.divergence_m_s.and_then(|u| {
+        let nu = 1.0 / (u * u);
+        let found = root::divergence_pencil(&wing.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, C64::new(nu, 0.0)));
+        match found {
+            Some((v, gap)) if gap > CROSSING_SEPARATION * nu => Some(v),
+            _ => {
+                nonsmooth.push("divergence: the critical eigenvalue of K_s⁻¹K_2 is not simple".into());
+                None
+            }
+        }
+    });
+    let mut entries = Vec::new();
+    for p in parameters {
+        let h = p.step(&wing.case)?;
+        let mut samples = [[None; 2]; 4];
+        for (k, delta) in [h, -h, 0.5 * h, -0.5 * h].into_iter().enumerate() {
+            let moved = p.moved(&wing.case, delta)?;
+            if let Err(e) = moved.validate() {
+                nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name));
+                break;
+            }
+            samples[k] = continued_roots(&wing.rebuild(&moved, theory)?, flow, flutter.as_ref(), divergence);
+        }
+        let scale = h / RELATIVE_STEP;
+        let mut s = Sensitivity::default();
+        if let Some(f) = &flutter {
+            match differences(&samples, 0, h).map(|d| d.map(|dl| flutter_derivatives(f, dl))) {
+                Some([a, b]) if agree(a.0, b.0, f.speed / scale) && agree(a.1, b.1, f.lambda.im / TAU / scale) => {
+                    (s.flutter_speed_m_s, s.flutter_frequency_hz) = (Some(richardson(a.0, b.0)), Some(richardson(a.1, b.1)));
+                }
+                other => nonsmooth.push(format!("{}: flutter root differences do not converge ({other:?} from steps h, h/2)", p.name)),
+            }
+        }
+        if let Some(nu) = divergence {
+            let ud = 1.0 / nu.re.sqrt();
+            match differences(&samples, 1, h).map(|d| d.map(|dn| -0.5 * ud / nu.re * dn.re)) {
+                Some([a, b]) if agree(a, b, ud / scale) => s.divergence_speed_m_s = Some(richardson(a, b)),
+                other => nonsmooth.push(format!("{}: divergence eigenvalue differences do not converge ({other:?} from steps h, h/2)", p.name)),
+            }
+        }
+        entries.push((p.name.clone(), s));
+    }
+    Ok(Gradients { entries, nonsmooth })
+}
+
+/// The flutter root and divergence eigenvalue of a perturbed wing that continue the base ones,
+/// at the base flutter speed (§G2).
+fn continued_roots(w: &Wing, flow: Flow, flutter: Option<&FlutterRoot>, divergence: Option<C64>) -> [Option<C64>; 2] {
+    let critical = flutter.and_then(|f| {
+        let a = w.model.state_matrix(flow, f.speed)?;
+        root::continuing(&root::eigenvalues(&a)?, f.lambda)
+    });
+    let pencil = divergence.and_then(|nu| root::continuing(&root::eigenvalues(&root::divergence_pencil(&w.model)?)?, nu));
+    [critical.map(|r| r.0), pencil.map(|r| r.0)]
+}
+
+/// Central differences `[D(h), D(h/2)]` of sample column `col` (§G2).
+fn differences(samples: &[[Option<C64>; 2]; 4], col: usize, h: f64) -> Option<[C64; 2]> {
+    let [p, m, p2, m2] = [samples[0][col]?, samples[1][col]?, samples[2][col]?, samples[3][col]?];
+    Some([(p - m) / (2.0 * h), (p2 - m2) / h])
+}
+
+/// `(dU_F/dp, df_F/dp)` from `∂λ/∂p` at fixed speed (§G1).
+fn flutter_derivatives(f: &FlutterRoot, d_param: C64) -> (f64, f64) {
+    let du = -d_param.re / f.d_speed.re;
+    (du, (d_param.im + f.d_speed.im * du) / TAU)
+}
+
+/// Whether derivatives from steps `h` and `h/2` agree (§G3); `unit` is the output per natural
+/// unit of the parameter.
+fn agree(a: f64, b: f64, unit: f64) -> bool {
+    a.is_finite() && b.is_finite() && (a - b).abs() <= STEP_AGREEMENT * b.abs() + ELASTICITY_FLOOR * unit.abs()
+}
+
+/// Richardson extrapolation of central differences at `h` and `h/2`: error `O(h⁴)`.
+fn richardson(d_h: f64, d_half: f64) -> f64 {
+    (4.0 * d_half - d_h) / 3.0
+}
+
+/// The critical root at the first onset and `∂λ/∂U`, or `None` with the reasons (§G4).
+fn flutter_root(wing: &Wing, flow: Flow, stability: &Stability, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
+    let crossing = stability.flutter()?;
+    let u = crossing.speed_m_s;
+    let before = nonsmooth.len();
+    if stability.tracking_ambiguous {
+        nonsmooth.push("flutter: mode tracking is ambiguous".into());
+    }
+    let first_speed = stability.locus.iter().map(|p| p.speed_m_s).fold(f64::INFINITY, f64::min);
+    let unstable_at_start = stability.locus.iter().any(|p| p.speed_m_s == first_speed && p.real >= 0.0)
+        || stability.crossings.first().is_some_and(|c| c.kind == CrossingKind::Offset);
+    if unstable_at_start {
+        nonsmooth.push("flutter: a mode is unstable from the first speed".into());
+    }
+    for c in stability.crossings.iter().filter(|c| !std::ptr::eq(*c, crossing)) {
+        if (c.speed_m_s - u).abs() <= CROSSING_SEPARATION * u {
+            nonsmooth.push(format!("flutter: another crossing ({} {:?}) at {:.4} m/s, within {CROSSING_SEPARATION} of the flutter speed", c.mode, c.kind, c.speed_m_s));
+        }
+    }
+    if let Some(p) = hump_below(stability, u) {
+        nonsmooth.push(format!("flutter: mode {} peaks at damping ratio {:.2e} at {:.2} m/s, below the flutter speed (a hump about to cross)", p.mode, p.damping_ratio, p.speed_m_s));
+    }
+    let omega = crossing.frequency_hz * TAU;
+    let root = wing.model.state_matrix(flow, u).and_then(|a| {
+        let (lambda, gap) = root::continuing(&root::eigenvalues(&a)?, C64::new(0.0, omega))?;
+        let d_speed = root::eigenvalue_derivative(&a, &root::state_matrix_speed_derivative(&wing.model, flow, u)?, lambda)?;
+        Some((FlutterRoot { speed: u, lambda, d_speed }, gap))
+    });
+    match &root {
+        None => nonsmooth.push("flutter: the critical root is not a simple eigenvalue of the state matrix".into()),
+        Some((r, gap)) => {
+            if *gap <= CROSSING_SEPARATION * r.lambda.norm() {
+                nonsmooth.push(format!("flutter: another root within {gap:.3e} 1/s of the critical one"));
+            }
+            let slope = u * r.d_speed.re / r.lambda.norm();
+            if slope < MIN_CROSSING_SLOPE {
+                nonsmooth.push(format!("flutter: the critical root crosses with slope U ∂Re λ/∂U / |λ| = {slope:.2e} (tangent: a hump appearing)"));
+            }
+        }
+    }
+    (nonsmooth.len() == before).then(|| root.map(|(r, _)| r)).flatten()
+}
+
+/// A local maximum of a tracked root's real part below `speed` with damping ratio under
+/// [`HUMP_DAMPING_RATIO`] (§G4).
+fn hump_below(stability: &Stability, speed: f64) -> Option<&crate::flutter::LocusPoint> {
+    let locus = &stability.locus;
+    (1..locus.len().saturating_sub(1)).map(|j| (&locus[j - 1], &locus[j], &locus[j + 1])).find_map(|(a, p, b)| {
+        let same = a.mode == p.mode && b.mode == p.mode;
+        (same && p.speed_m_s < speed && p.real >= a.real && p.real >= b.real && p.damping_ratio < HUMP_DAMPING_RATIO).then_some(p)
+    })
+}

@@ -1,0 +1,89 @@
+//! Design parameters of a gradient (theory.md §G3): one numeric case field, addressed as by
+//! `--set`, or a group `a+b+…` of fields scaled together by one relative factor.
+
+use crate::case::Case;
+use crate::Error;
+
+/// Relative step of the model differences (§G3): `h = 5e-3` of the field's natural scale, large
+/// against the ≈1.5e-8 relative rounding noise of the banded modes' eigenvalues (§G3).
+pub const RELATIVE_STEP: f64 = 5e-3;
+
+/// One parameter of a gradient.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameter {
+    /// The name as given (`structure.GJ`, `structure.mass+structure.inertia`): the JSON key
+    /// and the CSV column suffix.
+    pub name: String,
+    fields: Vec<String>,
+}
+
+/// How a single field is stepped: relative to its value, or by an absolute natural scale.
+fn natural_scale(field: &str, value: f64, case: &Case) -> Option<f64> {
+    let last = field.rsplit('.').next().unwrap_or(field);
+    match last {
+        // Angles and chord fractions are positions from an arbitrary origin (unswept, leading
+        // edge): a relative step means nothing there; their scales are 1 rad and 1 chord.
+        "sweep_deg" => Some(1f64.to_degrees()),
+        "x_cg" | "x_ea" | "x" => Some(1.0),
+        // Spanwise station positions: the semi-span.
+        "y" => Some(case.wing.semi_span),
+        _ => (value != 0.0).then_some(value.abs()),
+    }
+}
+
+impl Parameter {
+    /// Parse a comma-separated list (`structure.GJ,structure.mass+structure.inertia`) and check
+    /// every field against `case`.
+    pub fn parse_list(text: &str, case: &Case) -> Result<Vec<Parameter>, Error> {
+        text.split(',').map(str::trim).filter(|s| !s.is_empty()).map(|s| Parameter::parse(s, case)).collect()
+    }
+
+    /// Parse one parameter: a field path, or fields joined by `+` (scaled together).
+    pub fn parse(text: &str, case: &Case) -> Result<Parameter, Error> {
+        let fields: Vec<String> = text.split('+').map(|f| f.trim().to_owned()).collect();
+        let usage = |why: &str| Error::Usage(format!("gradient parameter `{text}`: {why}"));
+        for field in &fields {
+            let value = case.get(field)?;
+            if field.starts_with("analysis.segments") || field.starts_with("analysis.modes") {
+                return Err(usage(&format!("{field} is a count, not a continuous design variable")));
+            }
+            if field.starts_with("structure.point_mass.") && field.ends_with(".y") {
+                return Err(usage(&format!(
+                    "{field}: a point body is lumped at the nearest joint (§S3), so the model is piecewise constant in its position; move it with --set instead"
+                )));
+            }
+            if fields.len() == 1 && natural_scale(field, value, case).is_none() {
+                return Err(usage(&format!(
+                    "{field} is 0 here: a relative step needs a nonzero value (allowed: any field with a nonzero value, sweep_deg, chord fractions, station y)"
+                )));
+            }
+        }
+        if fields.len() > 1 && fields.iter().any(|f| natural_scale(f, 0.0, case).is_some()) {
+            return Err(usage("a group `a+b` scales magnitudes by one factor; angles, chord fractions and positions cannot be scaled"));
+        }
+        Ok(Parameter { name: text.trim().to_owned(), fields })
+    }
+
+    /// The step `h` in the parameter's unit: field units for a single field, a relative factor
+    /// for a group.
+    pub fn step(&self, case: &Case) -> Result<f64, Error> {
+        match self.fields.as_slice() {
+            [field] => Ok(RELATIVE_STEP * natural_scale(field, case.get(field)?, case).unwrap_or(1.0)),
+            _ => Ok(RELATIVE_STEP),
+        }
+    }
+
+    /// `case` with the parameter moved by `delta` (field units; a group: every field × (1 + delta)).
+    pub fn moved(&self, case: &Case, delta: f64) -> Result<Case, Error> {
+        let mut out = case.clone();
+        match self.fields.as_slice() {
+            [field] => out.set(field, case.get(field)? + delta)?,
+            group => {
+                for field in group {
+                    out.set(field, case.get(field)? * (1.0 + delta))?;
+                }
+            }
+        }
+        Ok(out)
+    }
+}

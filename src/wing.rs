@@ -71,7 +71,9 @@ impl Wing {
     /// The wing of a nearby `case` (a perturbed design, §G2): like [`Wing::build`], but the
     /// modes of `self` are reused when the bar chain is unchanged (aero and density fields) and
     /// its 3-D scaling when the planform, the aero options and the strips are unchanged
-    /// (structural fields). `theory` must be the one `self` was built with.
+    /// (structural fields). New modes come from the dense well-conditioned solver (§S4): smooth
+    /// in the design to machine precision, where the banded one's ≈1e-8 shape noise would
+    /// dominate a difference (§G3). `theory` must be the one `self` was built with.
     pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<Wing, Error> {
         Wing::assemble(case, theory, Some(self))
     }
@@ -80,7 +82,8 @@ impl Wing {
         let chain = BarChain::from_case(case, case.analysis.segments);
         let modes = match near {
             Some(w) if w.chain == chain && w.case.analysis.modes == case.analysis.modes => w.modes.clone(),
-            _ => Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?,
+            Some(_) => Modes::compute(&chain, case.analysis.modes, ModeSolver::Dense)?,
+            None => Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?,
         };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
         let same_strips = |w: &Wing| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());

@@ -31,9 +31,10 @@ fn whole_difference(c: &Case, p: &Parameter, h: f64, theory: StripTheory, method
     [0, 1, 2].map(|i| (plus[i] - minus[i]) / (2.0 * h))
 }
 
-/// Assert the gradient of every parameter against the whole-analysis difference: the
-/// difference at steps h/2 and h (h = the gradient's own step) must agree to `fd_tol`
-/// (so it is converged to better than that), then the gradient must match it to `tol`.
+/// Assert the gradient of every parameter against the whole-analysis difference: central
+/// differences at steps h/10 and h/5 (h = the gradient's own step; the analyses use dense modes)
+/// must agree to 1e-3 (smooth, and converged enough for their Richardson extrapolation to be
+/// far more accurate), then the gradient must match that extrapolation to `tol`.
 fn check(name: &str, overrides: &[&str], theory: StripTheory, method: Method, params: &[&str], tol: f64) {
     let c = case(name, overrides);
     let wing = Wing::build(&c, theory).expect("wing builds");
@@ -44,25 +45,80 @@ fn check(name: &str, overrides: &[&str], theory: StripTheory, method: Method, pa
     let g = gradients(&wing, theory, method, &stability, &parameters).expect("gradients");
     assert!(g.nonsmooth.is_empty(), "{name}: unexpected non-smooth flags {:?}", g.nonsmooth);
     for (p, (key, s)) in parameters.iter().zip(&g.entries) {
-        let h = 0.5 * p.step(&c).unwrap();
-        let fd = whole_difference(&c, p, h, theory, method, top);
-        let fd2 = whole_difference(&c, p, 2.0 * h, theory, method, top);
+        let h = 0.1 * p.step(&c).unwrap();
+        let fine = whole_difference(&c, p, h, theory, method, top);
+        let coarse = whole_difference(&c, p, 2.0 * h, theory, method, top);
+        let fd = [0, 1, 2].map(|i| (4.0 * fine[i] - coarse[i]) / 3.0);
         let got = [s.flutter_speed_m_s, s.flutter_frequency_hz, s.divergence_speed_m_s];
         for (i, what) in ["U_F", "f_F", "U_D"].iter().enumerate() {
             // Scale of a derivative: the output per natural unit of the parameter.
-            // (relative error, with an absolute floor of 1e-6 output per relative parameter change)
-            let unit = base[i] / (2.0 * h / barchain::gradient::RELATIVE_STEP);
-            let fd_spread = (fd[i] - fd2[i]).abs() / (fd[i].abs() + 1e-2 * unit.abs());
+            // Relative error, with an absolute floor of 1e-5 output per relative change of the
+            // parameter's natural scale (the banded modes' difference noise, §G3).
+            let unit = base[i] / (10.0 * h / barchain::gradient::RELATIVE_STEP);
+            let fd_spread = (fine[i] - coarse[i]).abs() / (fd[i].abs() + 0.1 * unit.abs());
             let g = got[i].expect("gradient defined");
-            let err = (g - fd[i]).abs() / (fd[i].abs() + 1e-2 * unit.abs());
-            println!("{name} {theory:?} {method:?} d{what}/d{key}: gradient {g:.8e}, FD {:.8e} (rel {err:.1e}; FD h vs 2h {fd_spread:.1e})", fd[i]);
-            assert!(fd_spread < tol, "{name} d{what}/d{key}: the finite difference itself is not converged ({fd_spread:.1e})");
+            let err = (g - fd[i]).abs() / (fd[i].abs() + 0.1 * unit.abs());
+            println!("{name} {theory:?} {method:?} d{what}/d{key}: gradient {g:.8e}, FD {:.8e} (rel {err:.1e}; FD steps h/10 vs h/5 {fd_spread:.1e})", fd[i]);
+            assert!(fd_spread < 1e-3, "{name} d{what}/d{key}: the finite difference itself is not converged ({fd_spread:.1e})");
             assert!(err < tol, "{name} {theory:?} {method:?} d{what}/d{key}: gradient {g} vs FD {} (rel {err:.1e})", fd[i]);
         }
     }
 }
 
+const SECTION: [&str; 6] = [
+    "structure.EI",
+    "structure.GJ",
+    "structure.mass+structure.inertia",
+    "structure.x_cg",
+    "structure.x_ea",
+    "density",
+];
+
 #[test]
-fn goland_sst_pk() {
-    check("goland", &[], Sst, Method::Pk, &["structure.GJ", "structure.EI"], 1e-4);
+fn goland_sst_pk_every_section_field_and_sweep() {
+    let mut params = SECTION.to_vec();
+    params.push("wing.sweep_deg");
+    check("goland", &[], Sst, Method::Pk, &params, 1e-4);
+}
+
+#[test]
+fn goland_sst_squ_p_method() {
+    check("goland", &[], Sst, Method::P, &SECTION, 1e-4);
+}
+
+#[test]
+fn loring_tst_pk_and_lag_state() {
+    check("loring", &[], Tst, Method::Pk, &SECTION[..4], 1e-4);
+    check("loring", &[], Tst, Method::Ss, &["structure.x_ea", "density"], 1e-4);
+}
+
+#[test]
+fn pazy_mst_squ_point_mass_and_sweep() {
+    let params = ["structure.point_mass.0.mass", "structure.point_mass.0.inertia", "structure.GJ", "structure.x_cg", "density", "wing.sweep_deg"];
+    check("pazy", &[], Mst, Method::P, &params, 1e-4);
+}
+
+#[test]
+fn pazy_sst_pk_point_mass() {
+    check("pazy", &[], Sst, Method::Pk, &["structure.EI", "structure.point_mass.0.mass", "structure.x_ea"], 1e-4);
+}
+
+#[test]
+fn random_designs_around_the_three_wings() {
+    // Seeded draws of ±20 % stiffness/mass factors and ±0.02 chord CG shifts.
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+    for (name, theory, method) in [("goland", Sst, Method::Ss), ("loring", Sst, Method::Pk), ("pazy", Mst, Method::P)] {
+        let base = case(name, &[]);
+        let s = base.section_at(0.0);
+        let set = [
+            format!("structure.EI={}", s.bending_stiffness * rng.gen_range(0.8..1.2)),
+            format!("structure.GJ={}", s.torsional_stiffness * rng.gen_range(0.8..1.2)),
+            format!("structure.mass={}", s.mass * rng.gen_range(0.8..1.2)),
+            format!("structure.x_cg={}", base.get("structure.x_cg").unwrap() + rng.gen_range(-0.02..0.02)),
+        ];
+        let overrides: Vec<&str> = set.iter().map(String::as_str).collect();
+        println!("{name}: {overrides:?}");
+        check(name, &overrides, theory, method, &["structure.EI", "structure.GJ", "structure.x_cg", "density"], 1e-4);
+    }
 }

@@ -24,8 +24,10 @@ pub const MIN_CROSSING_SLOPE: f64 = 1e-3;
 /// A local damping maximum below the flutter speed under this damping ratio is a hump about to
 /// cross, where the flutter speed jumps (§G4).
 pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
-/// Accepted relative disagreement of the derivatives from steps `h` and `h/2` (§G3).
-pub const STEP_AGREEMENT: f64 = 1e-3;
+/// Accepted relative disagreement of the derivatives from steps `h` and `h/2` (§G3): several
+/// times their truncation difference `¾ h² f‴/6` at smooth points, far below the factor ≈ 2 a
+/// jump of the continued root within the stencil gives.
+pub const STEP_AGREEMENT: f64 = 1e-2;
 /// Plus this absolute disagreement, in output per relative change of the parameter's natural
 /// scale: ten times the difference noise of the banded modes (§G3).
 pub const ELASTICITY_FLOOR: f64 = 1e-4;

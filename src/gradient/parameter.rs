@@ -4,9 +4,10 @@
 use crate::case::Case;
 use crate::Error;
 
-/// Relative step of the model differences (§G3): `h = 5e-3` of the field's natural scale, large
-/// against the ≈1.5e-8 relative rounding noise of the banded modes' eigenvalues (§G3).
-pub const RELATIVE_STEP: f64 = 5e-3;
+/// Relative step of the model differences (§G3): `h = 1e-3` of the field's natural scale, so
+/// the truncation error `O(h⁴)` after extrapolation and the rounding error `ε/h` of the dense
+/// modes are both ≈1e-12, and the stencil stays local.
+pub const RELATIVE_STEP: f64 = 1e-3;
 
 /// One parameter of a gradient.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,9 +23,11 @@ fn natural_scale(field: &str, value: f64, case: &Case) -> Option<f64> {
     let last = field.rsplit('.').next().unwrap_or(field);
     match last {
         // Angles and chord fractions are positions from an arbitrary origin (unswept, leading
-        // edge): a relative step means nothing there; their scales are 1 rad and 1 chord.
-        "sweep_deg" => Some(1f64.to_degrees()),
-        "x_cg" | "x_ea" | "x" => Some(1.0),
+        // edge): a relative step means nothing there. Their scales are 0.1 rad and 0.1 chord,
+        // the size of a typical sweep and CG–EA offset (a whole chord would make h a large
+        // fraction of the offsets that matter).
+        "sweep_deg" => Some(0.1f64.to_degrees()),
+        "x_cg" | "x_ea" | "x" => Some(0.1),
         // Spanwise station positions: the semi-span.
         "y" => Some(case.wing.semi_span),
         _ => (value != 0.0).then_some(value.abs()),

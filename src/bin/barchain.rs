@@ -148,6 +148,10 @@ struct FlutterArgs {
     /// inertia μ l + Δμ, recomputed wind-off modes (added to --locus/--plot) and the flutter roots.
     #[arg(long)]
     quasi_linear: bool,
+    /// Gradients of the flutter speed, flutter frequency and divergence speed (theory.md §G) with
+    /// respect to case fields, comma-separated; `a+b` scales fields together (per unit relative change).
+    #[arg(long, value_name = "FIELD,…")]
+    gradient: Option<String>,
     /// With --quasi-linear: leave point bodies (tip rod) out of Δμ (§N option; default: included).
     #[arg(long)]
     exclude_bodies: bool,
@@ -223,6 +227,9 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
     let wing = Wing::build(&case, theory)?;
     let speeds = static_section::flutter_speeds(&args.speeds, &case, &wing.model)?;
     if args.quasi_linear || args.alpha.is_some() {
+        if args.gradient.is_some() {
+            return Err(Error::Usage("--gradient is for the linear analysis; it cannot be combined with --quasi-linear/--alpha".into()));
+        }
         return static_section::quasi_linear_command(&args, &case, &wing, method, &speeds);
     }
     let mut result = analyse(&wing.model, method, &speeds)?;
@@ -234,6 +241,13 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
             result.warnings.push(w);
         }
     }
+    let gradient = match &args.gradient {
+        Some(list) => {
+            let parameters = barchain::gradient::Parameter::parse_list(list, &case)?;
+            Some(barchain::gradient::gradients(&wing, theory, method, &result, &parameters)?)
+        }
+        None => None,
+    };
     if let Some(path) = &args.locus {
         let text = report::locus_csv(&result.locus).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         std::fs::write(path, text).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
@@ -254,6 +268,8 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
             divergence: result.divergence_m_s.map(|speed_m_s| report::DivergenceReport { speed_m_s }),
             warnings: &result.warnings,
             kappa_source: &wing.scaling.source,
+            gradient: gradient.as_ref(),
+            gradient_nonsmooth: gradient.as_ref().map(|g| g.nonsmooth.as_slice()),
             version: barchain::VERSION,
         };
         println!("{}", serde_json::to_string(&rep).map_err(|e| Error::Output(e.to_string()))?);
@@ -262,6 +278,9 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
             case.analysis.segments, case.analysis.modes, wing.scaling.source);
         print!("{}", report::modes_table(&wing.modes.info));
         print!("{}", report::stability_text(&result));
+        if let Some(g) = &gradient {
+            print!("{}", report::gradient_text(g));
+        }
     }
     Ok(())
 }

@@ -280,6 +280,8 @@ fn flutter_report_json(
         divergence: result.divergence_m_s.map(|speed_m_s| report::DivergenceReport { speed_m_s }),
         warnings: &result.warnings,
         kappa_source,
+        gradient: None,
+        gradient_nonsmooth: None,
         version: barchain::VERSION,
     };
     serde_json::to_value(&rep).map_err(|e| Error::Output(e.to_string()))

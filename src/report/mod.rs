@@ -59,6 +59,13 @@ pub struct FlutterReport<'a> {
     pub warnings: &'a [String],
     /// Source of the 3-D scaling.
     pub kappa_source: &'a str,
+    /// With `--gradient`: per parameter, `{flutter_speed_m_s, flutter_frequency_hz,
+    /// divergence_speed_m_s}` per unit of the field (theory.md §G).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gradient: Option<&'a crate::gradient::Gradients>,
+    /// With `--gradient`: why derivatives are null although the quantity exists (empty: smooth).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gradient_nonsmooth: Option<&'a [String]>,
     /// barchain version.
     pub version: &'static str,
 }
@@ -87,6 +94,24 @@ pub fn stability_text(result: &Stability) -> String {
     }
     for w in &result.warnings {
         out += &format!("warning: {w}\n");
+    }
+    out
+}
+
+/// Human table of gradients (theory.md §G): per parameter `dU_F`, `df_F`, `dU_D` per unit.
+pub fn gradient_text(g: &crate::gradient::Gradients) -> String {
+    let cell = |v: Option<f64>| v.map_or("null".to_string(), |v| format!("{v:.6e}"));
+    let mut out = format!("gradient (per unit of the field)\n{:<36}  {:>14}  {:>14}  {:>14}\n", "parameter", "dU_F m/s", "df_F Hz", "dU_D m/s");
+    for (name, s) in &g.entries {
+        out += &format!(
+            "{name:<36}  {:>14}  {:>14}  {:>14}\n",
+            cell(s.flutter_speed_m_s),
+            cell(s.flutter_frequency_hz),
+            cell(s.divergence_speed_m_s)
+        );
+    }
+    for why in &g.nonsmooth {
+        out += &format!("gradient_nonsmooth: {why}\n");
     }
     out
 }

@@ -122,3 +122,55 @@ fn random_designs_around_the_three_wings() {
         check(name, &overrides, theory, method, &["structure.EI", "structure.GJ", "structure.x_cg", "density"], 1e-4);
     }
 }
+
+#[test]
+fn a_hump_appearing_is_flagged_not_differentiated() {
+    // Pazy SST, SQU p method: the 1T hump (onset ≈ 50 m/s, offset ≈ 76 m/s at x_cg = 0.441)
+    // shrinks as the CG moves forward and vanishes near x_cg ≈ 0.38, where the flutter speed
+    // jumps to the 2B onset: the flutter speed is discontinuous there. Bisect x_cg onto the
+    // edge; on both sides the gradient must be flagged and null.
+    let analysis = |x_cg: f64| {
+        let c = case("pazy", &[&format!("structure.x_cg={x_cg}")]);
+        let wing = Wing::build(&c, Sst).expect("wing builds");
+        let r = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, 1.0)).expect("analysis runs");
+        (wing, r)
+    };
+    let hump = |x: f64| analysis(x).1.flutter().is_some_and(|f| f.mode == "1T");
+    let (mut with_hump, mut without) = (0.40, 0.30);
+    assert!(hump(with_hump) && !hump(without), "bracket of the hump's edge");
+    for _ in 0..40 {
+        let mid = 0.5 * (with_hump + without);
+        if hump(mid) {
+            with_hump = mid;
+        } else {
+            without = mid;
+        }
+    }
+    let c = case("pazy", &[]);
+    let params = [Parameter::parse("structure.GJ", &c).unwrap()];
+    let mut speeds_at_edge = Vec::new();
+    for x in [with_hump, without] {
+        let (wing, r) = analysis(x);
+        let f = r.flutter().expect("flutters").clone();
+        let g = gradients(&wing, Sst, Method::P, &r, &params).expect("gradients");
+        println!("x_cg = {x:.12}: flutter {:.4} m/s ({}), flags {:?}", f.speed_m_s, f.mode, g.nonsmooth);
+        assert!(!g.nonsmooth.is_empty(), "x_cg = {x}: the hump edge must be flagged");
+        assert_eq!(g.entries[0].1.flutter_speed_m_s, None, "no flutter-speed gradient at a flagged point");
+        assert_eq!(g.entries[0].1.flutter_frequency_hz, None);
+        assert!(g.entries[0].1.divergence_speed_m_s.is_some(), "divergence is smooth there");
+        speeds_at_edge.push(f.speed_m_s);
+    }
+    assert!((speeds_at_edge[0] - speeds_at_edge[1]).abs() > 5.0, "the flutter speed jumps across the edge: {speeds_at_edge:?}");
+}
+
+#[test]
+fn ambiguous_tracking_is_flagged() {
+    // A Stability whose tracking was ambiguous: the gradient refuses the flutter derivatives.
+    let c = case("goland", &[]);
+    let wing = Wing::build(&c, Sst).expect("wing builds");
+    let mut r = analyse(&wing.model, Method::Pk, &speeds(1.0, 200.0, 1.0)).expect("analysis runs");
+    r.tracking_ambiguous = true;
+    let g = gradients(&wing, Sst, Method::Pk, &r, &[Parameter::parse("structure.GJ", &c).unwrap()]).expect("gradients");
+    assert!(g.nonsmooth.iter().any(|w| w.contains("ambiguous")), "{:?}", g.nonsmooth);
+    assert_eq!(g.entries[0].1.flutter_speed_m_s, None);
+}

@@ -68,22 +68,30 @@ impl Wing {
         Wing::assemble(case, theory, None)
     }
 
-    /// The wing of a nearby `case` (a perturbed design, §G2): like [`Wing::build`], but the
-    /// modes of `self` are reused when the bar chain is unchanged (aero and density fields) and
-    /// its 3-D scaling when the planform, the aero options and the strips are unchanged
-    /// (structural fields). New modes come from the dense well-conditioned solver (§S4): smooth
-    /// in the design to machine precision, where the banded one's ≈1e-8 shape noise would
-    /// dominate a difference (§G3). `theory` must be the one `self` was built with.
+    /// The wing of a nearby `case` (a perturbed design, theory.md §G2): like [`Wing::build`], but
+    /// the modes of `self` are reused when the bar chain is unchanged (aero and density fields)
+    /// and otherwise continued from them ([`Modes::near`], smooth in the design), and the 3-D
+    /// scaling is reused when the planform, aero options and strips are unchanged.
+    /// `theory` must be the one `self` was built with.
     pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<Wing, Error> {
         Wing::assemble(case, theory, Some(self))
     }
 
+    /// This wing with its modes converged as far as [`Modes::near`] takes them (the base point
+    /// of model differences, §G2).
+    pub fn polished(&self) -> Result<Wing, Error> {
+        let modes = self.modes.near(&self.chain)?;
+        let model = modal_model(&self.case, &self.chain, &modes, &self.scaling);
+        Ok(Wing { modes, model, ..self.clone() })
+    }
+
     fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>) -> Result<Wing, Error> {
         let chain = BarChain::from_case(case, case.analysis.segments);
+        let count = case.analysis.modes;
         let modes = match near {
-            Some(w) if w.chain == chain && w.case.analysis.modes == case.analysis.modes => w.modes.clone(),
-            Some(_) => Modes::compute(&chain, case.analysis.modes, ModeSolver::Dense)?,
-            None => Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?,
+            Some(w) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
+            Some(w) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
+            _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
         };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
         let same_strips = |w: &Wing| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());

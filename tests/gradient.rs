@@ -32,7 +32,8 @@ fn whole_difference(c: &Case, p: &Parameter, h: f64, theory: StripTheory, method
 }
 
 /// Assert the gradient of every parameter against the whole-analysis difference: central
-/// differences at steps h/10 and h/5 (h = the gradient's own step; the analyses use dense modes)
+/// differences at 10 h and 20 h (h = the gradient's own step, 1e-4 of the natural scale: the
+/// crossing is located to 1e-7 m/s, so the whole analysis needs a larger step; dense modes)
 /// must agree to 1e-3 (smooth, and converged enough for their Richardson extrapolation to be
 /// far more accurate), then the gradient must match that extrapolation to `tol`.
 fn check(name: &str, overrides: &[&str], theory: StripTheory, method: Method, params: &[&str], tol: f64) {
@@ -45,7 +46,8 @@ fn check(name: &str, overrides: &[&str], theory: StripTheory, method: Method, pa
     let g = gradients(&wing, theory, method, &stability, &parameters).expect("gradients");
     assert!(g.nonsmooth.is_empty(), "{name}: unexpected non-smooth flags {:?}", g.nonsmooth);
     for (p, (key, s)) in parameters.iter().zip(&g.entries) {
-        let h = 0.1 * p.step(&c).unwrap();
+        let scale = p.step(&c).unwrap() / barchain::gradient::RELATIVE_STEP;
+        let h = 10.0 * p.step(&c).unwrap();
         let fine = whole_difference(&c, p, h, theory, method, top);
         let coarse = whole_difference(&c, p, 2.0 * h, theory, method, top);
         let fd = [0, 1, 2].map(|i| (4.0 * fine[i] - coarse[i]) / 3.0);
@@ -54,11 +56,11 @@ fn check(name: &str, overrides: &[&str], theory: StripTheory, method: Method, pa
             // Scale of a derivative: the output per natural unit of the parameter.
             // Relative error, with an absolute floor of 1e-5 output per relative change of the
             // parameter's natural scale (the banded modes' difference noise, §G3).
-            let unit = base[i] / (10.0 * h / barchain::gradient::RELATIVE_STEP);
+            let unit = base[i] / scale;
             let fd_spread = (fine[i] - coarse[i]).abs() / (fd[i].abs() + 0.1 * unit.abs());
             let g = got[i].expect("gradient defined");
             let err = (g - fd[i]).abs() / (fd[i].abs() + 0.1 * unit.abs());
-            println!("{name} {theory:?} {method:?} d{what}/d{key}: gradient {g:.8e}, FD {:.8e} (rel {err:.1e}; FD steps h/10 vs h/5 {fd_spread:.1e})", fd[i]);
+            println!("{name} {theory:?} {method:?} d{what}/d{key}: gradient {g:.8e}, FD {:.8e} (rel {err:.1e}; FD steps 10h vs 20h {fd_spread:.1e})", fd[i]);
             assert!(fd_spread < 1e-3, "{name} d{what}/d{key}: the finite difference itself is not converged ({fd_spread:.1e})");
             assert!(err < tol, "{name} {theory:?} {method:?} d{what}/d{key}: gradient {g} vs FD {} (rel {err:.1e})", fd[i]);
         }

@@ -1,8 +1,8 @@
 //! Flutter-speed, flutter-frequency and divergence-speed gradients with respect to any numeric
 //! case field (theory.md §G): the implicit-function derivative of the critical root at the
 //! crossing, with `∂λ/∂U` exact from eigenvectors (§G1) and `∂λ/∂p` a central difference of the
-//! modal model's eigenvalue at fixed speed (§G2), checked at two steps (§G3); non-smooth points
-//! are flagged, never differentiated (§G4).
+//! modal model's eigenvalue at fixed speed (§G2), checked by its one-sided halves (§G3);
+//! non-smooth points are flagged, never differentiated (§G4).
 
 mod parameter;
 mod root;
@@ -24,13 +24,15 @@ pub const MIN_CROSSING_SLOPE: f64 = 1e-3;
 /// A local damping maximum below the flutter speed under this damping ratio is a hump about to
 /// cross, where the flutter speed jumps (§G4).
 pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
-/// Accepted relative disagreement of the derivatives from steps `h` and `h/2` (§G3): several
-/// times their truncation difference `¾ h² f‴/6` at smooth points, far below the factor ≈ 2 a
-/// jump of the continued root within the stencil gives.
+/// Accepted disagreement of the forward and backward differences (§G3), relative to the
+/// derivative, plus [`ELASTICITY_FLOOR`]. At a smooth point they differ by `h f″`: with
+/// `h = 1e-4` of the natural scale, about `1e-4 × (second elasticity)` output per relative
+/// change — at most 1e-2 for second elasticities up to 100. A jump `J` (relative) of the
+/// continued root inside the stencil makes them differ by ≈ `J/h`: anything above ≈1e-6 fails.
 pub const STEP_AGREEMENT: f64 = 1e-2;
-/// Plus this absolute disagreement, in output per relative change of the parameter's natural
-/// scale: ten times the difference noise of the banded modes (§G3).
-pub const ELASTICITY_FLOOR: f64 = 1e-4;
+/// Absolute part of the one-sided agreement, in output per relative change of the parameter's
+/// natural scale (the derivative's own scale when it is nearly zero by cancellation).
+pub const ELASTICITY_FLOOR: f64 = 1e-2;
 
 /// Derivatives of one parameter, per unit of the parameter (SI; per unit relative change for a
 /// group). `None` where undefined (no flutter / divergence, or flagged non-smooth).
@@ -76,46 +78,49 @@ struct FlutterRoot {
 /// [`analyse`]: crate::flutter::analyse
 pub fn gradients(wing: &Wing, theory: StripTheory, method: Method, stability: &Stability, parameters: &[Parameter]) -> Result<Gradients, Error> {
     let flow = if method == Method::P { Flow::Squ } else { Flow::Unsteady };
+    let base = wing.polished()?;
     let mut nonsmooth = Vec::new();
-    let flutter = flutter_root(wing, flow, stability, &mut nonsmooth);
+    let flutter = flutter_root(&base, flow, stability, &mut nonsmooth);
     let divergence = stability.divergence_m_s.and_then(|u| {
-        let nu = 1.0 / (u * u);
-        let found = root::divergence_pencil(&wing.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, C64::new(nu, 0.0)));
+        let nu = C64::new(1.0 / (u * u), 0.0);
+        let found = root::divergence_pencil(&base.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
         match found {
-            Some((v, gap)) if gap > CROSSING_SEPARATION * nu => Some(v),
+            Some((v, gap)) if gap > CROSSING_SEPARATION * v.norm() => Some(v),
             _ => {
                 nonsmooth.push("divergence: the critical eigenvalue of K_s⁻¹K_2 is not simple".into());
                 None
             }
         }
     });
+    let centre = [flutter.as_ref().map(|f| f.lambda), divergence];
     let mut entries = Vec::new();
     for p in parameters {
-        let h = p.step(&wing.case)?;
-        let mut samples = [[None; 2]; 4];
-        for (k, delta) in [h, -h, 0.5 * h, -0.5 * h].into_iter().enumerate() {
-            let moved = p.moved(&wing.case, delta)?;
+        let h = p.step(&base.case)?;
+        let mut sides = [[None; 2]; 2];
+        for (side, delta) in sides.iter_mut().zip([h, -h]) {
+            let moved = p.moved(&base.case, delta)?;
             if let Err(e) = moved.validate() {
                 nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name));
                 break;
             }
-            samples[k] = continued_roots(&wing.rebuild(&moved, theory)?, flow, flutter.as_ref(), divergence);
+            *side = continued_roots(&base.rebuild(&moved, theory)?, flow, flutter.as_ref(), divergence);
         }
-        let scale = h / RELATIVE_STEP;
+        let unit = RELATIVE_STEP / h;
         let mut s = Sensitivity::default();
         if let Some(f) = &flutter {
-            match differences(&samples, 0, h).map(|d| d.map(|dl| flutter_derivatives(f, dl))) {
-                Some([a, b]) if agree(a.0, b.0, f.speed / scale) && agree(a.1, b.1, f.lambda.im / TAU / scale) => {
-                    (s.flutter_speed_m_s, s.flutter_frequency_hz) = (Some(richardson(a.0, b.0)), Some(richardson(a.1, b.1)));
+            let d = differences(&sides, centre[0], 0, h).map(|d| d.map(|dl| flutter_derivatives(f, dl)));
+            match d {
+                Some([c, plus, minus]) if agree(plus.0, minus.0, f.speed * unit) && agree(plus.1, minus.1, f.lambda.im / TAU * unit) => {
+                    (s.flutter_speed_m_s, s.flutter_frequency_hz) = (Some(c.0), Some(c.1));
                 }
-                other => nonsmooth.push(format!("{}: flutter root differences do not converge ({other:?} from steps h, h/2)", p.name)),
+                other => nonsmooth.push(format!("{}: the one-sided flutter differences disagree ({other:?}: central, forward, backward)", p.name)),
             }
         }
         if let Some(nu) = divergence {
             let ud = 1.0 / nu.re.sqrt();
-            match differences(&samples, 1, h).map(|d| d.map(|dn| -0.5 * ud / nu.re * dn.re)) {
-                Some([a, b]) if agree(a, b, ud / scale) => s.divergence_speed_m_s = Some(richardson(a, b)),
-                other => nonsmooth.push(format!("{}: divergence eigenvalue differences do not converge ({other:?} from steps h, h/2)", p.name)),
+            match differences(&sides, centre[1], 1, h).map(|d| d.map(|dn| -0.5 * ud / nu.re * dn.re)) {
+                Some([c, plus, minus]) if agree(plus, minus, ud * unit) => s.divergence_speed_m_s = Some(c),
+                other => nonsmooth.push(format!("{}: the one-sided divergence differences disagree ({other:?}: central, forward, backward)", p.name)),
             }
         }
         entries.push((p.name.clone(), s));
@@ -134,10 +139,10 @@ fn continued_roots(w: &Wing, flow: Flow, flutter: Option<&FlutterRoot>, divergen
     [critical.map(|r| r.0), pencil.map(|r| r.0)]
 }
 
-/// Central differences `[D(h), D(h/2)]` of sample column `col` (§G2).
-fn differences(samples: &[[Option<C64>; 2]; 4], col: usize, h: f64) -> Option<[C64; 2]> {
-    let [p, m, p2, m2] = [samples[0][col]?, samples[1][col]?, samples[2][col]?, samples[3][col]?];
-    Some([(p - m) / (2.0 * h), (p2 - m2) / h])
+/// The central, forward and backward differences of sample column `col` about `centre` (§G3).
+fn differences(sides: &[[Option<C64>; 2]; 2], centre: Option<C64>, col: usize, h: f64) -> Option<[C64; 3]> {
+    let (plus, minus, centre) = (sides[0][col]?, sides[1][col]?, centre?);
+    Some([(plus - minus) / (2.0 * h), (plus - centre) / h, (centre - minus) / h])
 }
 
 /// `(dU_F/dp, df_F/dp)` from `∂λ/∂p` at fixed speed (§G1).
@@ -146,15 +151,10 @@ fn flutter_derivatives(f: &FlutterRoot, d_param: C64) -> (f64, f64) {
     (du, (d_param.im + f.d_speed.im * du) / TAU)
 }
 
-/// Whether derivatives from steps `h` and `h/2` agree (§G3); `unit` is the output per natural
-/// unit of the parameter.
+/// Whether the forward and backward derivatives agree (§G3); `unit` is the output per
+/// relative change of the parameter's natural scale.
 fn agree(a: f64, b: f64, unit: f64) -> bool {
     a.is_finite() && b.is_finite() && (a - b).abs() <= STEP_AGREEMENT * b.abs() + ELASTICITY_FLOOR * unit.abs()
-}
-
-/// Richardson extrapolation of central differences at `h` and `h/2`: error `O(h⁴)`.
-fn richardson(d_h: f64, d_half: f64) -> f64 {
-    (4.0 * d_half - d_h) / 3.0
 }
 
 /// The critical root at the first onset and `∂λ/∂U`, or `None` with the reasons (§G4).

@@ -4,10 +4,10 @@
 use crate::case::Case;
 use crate::Error;
 
-/// Relative step of the model differences (§G3): `h = 1e-3` of the field's natural scale, so
-/// the truncation error `O(h⁴)` after extrapolation and the rounding error `ε/h` of the dense
-/// modes are both ≈1e-12, and the stencil stays local.
-pub const RELATIVE_STEP: f64 = 1e-3;
+/// Relative step of the model differences (§G3): `h = 1e-4` of the field's natural scale: the
+/// central difference's truncation `h² f‴/6` and its rounding `ε_λ/h` (modes converged to a
+/// 1e-11 residual, [`crate::structure::Modes::near`]) are both ≈1e-8 relative.
+pub const RELATIVE_STEP: f64 = 1e-4;
 
 /// One parameter of a gradient.
 #[derive(Clone, Debug, PartialEq)]

@@ -5,6 +5,7 @@ pub mod analytic;
 mod banded;
 mod chain;
 mod dense;
+mod nearby;
 
 pub use chain::{BarChain, JointBody, Segment};
 
@@ -68,9 +69,22 @@ impl Modes {
             ModeSolver::Banded => banded::lowest_modes(chain, count)?,
             ModeSolver::Dense => dense::lowest_modes(chain, count)?,
         };
+        Ok(Modes::labelled(chain, &omega_sq, shapes))
+    }
+
+    /// The same number of modes for a nearby `chain` (a perturbed design), by subspace
+    /// iteration from these shapes in spring-deformation coordinates (§S4, theory.md §G2):
+    /// as accurate as the dense solver, at O(n) per iteration.
+    pub fn near(&self, chain: &BarChain) -> Result<Modes, ModeError> {
+        let (omega_sq, shapes) = nearby::lowest_modes_near(chain, &self.shapes)?;
+        Ok(Modes::labelled(chain, &omega_sq, shapes))
+    }
+
+    /// Labels (`1B`, `1T`, … by the dominant strain energy) and summaries of solved modes.
+    fn labelled(chain: &BarChain, omega_sq: &[f64], shapes: DMatrix<f64>) -> Modes {
         let omega: Vec<f64> = omega_sq.iter().map(|w2| w2.sqrt()).collect();
         let mut counts = (0, 0);
-        let info = (0..count)
+        let info = (0..omega.len())
             .map(|c| {
                 let (vb, vt) = chain.strain_energies(shapes.column(c).as_slice());
                 let bending_fraction = vb / (vb + vt);
@@ -84,6 +98,6 @@ impl Modes {
                 ModeInfo { index: c + 1, label, frequency_hz: omega[c] / std::f64::consts::TAU, bending_fraction }
             })
             .collect();
-        Ok(Modes { omega, shapes, info })
+        Modes { omega, shapes, info }
     }
 }

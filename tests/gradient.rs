@@ -176,3 +176,52 @@ fn ambiguous_tracking_is_flagged() {
     assert!(g.nonsmooth.iter().any(|w| w.contains("ambiguous")), "{:?}", g.nonsmooth);
     assert_eq!(g.entries[0].1.flutter_speed_m_s, None);
 }
+
+#[test]
+fn modes_continued_from_a_nearby_design_equal_the_dense_reference() {
+    // Modes::near (subspace iteration from the base modes in spring-deformation coordinates)
+    // against the dense O(n³) solver on a chain 1 % stiffer in torsion, 2 % heavier, with the
+    // Pazy tip body: frequencies to 1e-12 and shapes to 1e-9 (sign-aligned).
+    let base = case("pazy", &[]);
+    let s = base.section_at(0.0);
+    let moved = case("pazy", &[&format!("structure.GJ={}", 1.01 * s.torsional_stiffness), &format!("structure.mass={}", 1.02 * s.mass)]);
+    let start = Modes::compute(&BarChain::from_case(&base, 200), 4, ModeSolver::Banded).expect("modes");
+    let chain = BarChain::from_case(&moved, 200);
+    let near = start.near(&chain).expect("continued modes");
+    let dense = Modes::compute(&chain, 4, ModeSolver::Dense).expect("dense modes");
+    for c in 0..4 {
+        let rel = (near.omega[c] - dense.omega[c]).abs() / dense.omega[c];
+        let (a, b) = (near.shapes.column(c), dense.shapes.column(c));
+        let sign = a.dot(&b).signum();
+        let shape = (a - b * sign).amax() / b.amax();
+        println!("mode {c}: ω {:.9} vs {:.9} rad/s (rel {rel:.1e}), shape {shape:.1e}", near.omega[c], dense.omega[c]);
+        assert!(rel < 1e-12 && shape < 1e-9, "mode {c}: rel {rel:e}, shape {shape:e}");
+        assert_eq!(near.info[c].label, dense.info[c].label);
+    }
+}
+
+#[test]
+fn flutter_gradient_cli_json_and_text() {
+    let bin = env!("CARGO_BIN_EXE_barchain");
+    let goland = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    let out = std::process::Command::new(bin)
+        .args(["flutter", goland, "--json", "--gradient", "structure.GJ,structure.mass+structure.inertia"])
+        .output()
+        .expect("runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    for key in ["structure.GJ", "structure.mass+structure.inertia"] {
+        for output in ["flutter_speed_m_s", "flutter_frequency_hz", "divergence_speed_m_s"] {
+            assert!(json["gradient"][key][output].is_number(), "{key}.{output}: {}", json["gradient"]);
+        }
+    }
+    assert_eq!(json["gradient_nonsmooth"], serde_json::json!([]));
+    // The same number as the library call, and the same sign as the whole-analysis difference
+    // asserted above (GJ raises the torsional frequency: flutter speed rises).
+    assert!(json["gradient"]["structure.GJ"]["flutter_speed_m_s"].as_f64().unwrap() > 0.0);
+    let text = std::process::Command::new(bin).args(["flutter", goland, "--gradient", "structure.GJ"]).output().expect("runs");
+    assert!(String::from_utf8_lossy(&text.stdout).contains("gradient (per unit of the field)"));
+    let bad = std::process::Command::new(bin).args(["flutter", goland, "--gradient", "analysis.segments"]).output().expect("runs");
+    assert_eq!(bad.status.code(), Some(2), "a count is not a design variable: exit 2");
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("analysis.segments"));
+}

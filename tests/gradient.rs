@@ -225,3 +225,27 @@ fn flutter_gradient_cli_json_and_text() {
     assert_eq!(bad.status.code(), Some(2), "a count is not a design variable: exit 2");
     assert!(String::from_utf8_lossy(&bad.stderr).contains("analysis.segments"));
 }
+
+#[test]
+fn sweep_column_names_follow_the_contract() {
+    let c = case("goland", &[]);
+    let params = Parameter::parse_list("structure.GJ, structure.mass+structure.inertia", &c).expect("parameters");
+    assert_eq!(
+        barchain::gradient::column_names(&params),
+        [
+            "d_flutter_speed_m_s/d_structure.GJ",
+            "d_flutter_frequency_hz/d_structure.GJ",
+            "d_divergence_speed_m_s/d_structure.GJ",
+            "d_flutter_speed_m_s/d_structure.mass+structure.inertia",
+            "d_flutter_frequency_hz/d_structure.mass+structure.inertia",
+            "d_divergence_speed_m_s/d_structure.mass+structure.inertia",
+        ]
+    );
+    let wing = Wing::build(&c, Sst).expect("wing builds");
+    let r = analyse(&wing.model, Method::Pk, &speeds(1.0, 200.0, 1.0)).expect("analysis runs");
+    let g = gradients(&wing, Sst, Method::Pk, &r, &params).expect("gradients");
+    let row = g.row();
+    assert_eq!(row.len(), 6);
+    assert_eq!(row[0], g.entries[0].1.flutter_speed_m_s);
+    assert_eq!(row[5], g.entries[1].1.divergence_speed_m_s);
+}

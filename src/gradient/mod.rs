@@ -5,13 +5,15 @@
 //! non-smooth points are flagged, never differentiated (§G4).
 
 mod parameter;
+mod point;
 mod root;
 
 pub use parameter::{Parameter, RELATIVE_STEP};
+pub use point::CriticalPoint;
 
 use crate::aero::StripTheory;
 use crate::flutter::eigen::C64;
-use crate::flutter::{CrossingKind, Flow, Method, Stability};
+use crate::flutter::{Flow, Method, Stability};
 use crate::{Error, Wing};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::f64::consts::TAU;
@@ -78,10 +80,16 @@ struct FlutterRoot {
 /// [`analyse`]: crate::flutter::analyse
 pub fn gradients(wing: &Wing, theory: StripTheory, method: Method, stability: &Stability, parameters: &[Parameter]) -> Result<Gradients, Error> {
     let flow = if method == Method::P { Flow::Squ } else { Flow::Unsteady };
+    gradients_at(wing, theory, flow, &CriticalPoint::of(stability), parameters)
+}
+
+/// Gradients at a critical point of `wing` (`flow`: lag states for p-k and ss, SQU for p),
+/// for callers that locate the point themselves (a sweep's refined design, §G).
+pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
     let base = wing.polished()?;
-    let mut nonsmooth = Vec::new();
-    let flutter = flutter_root(&base, flow, stability, &mut nonsmooth);
-    let divergence = stability.divergence_m_s.and_then(|u| {
+    let mut nonsmooth = point.flutter_nonsmooth.clone();
+    let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(&base, flow, u, f, &mut nonsmooth));
+    let divergence = point.divergence_m_s.and_then(|u| {
         let nu = C64::new(1.0 / (u * u), 0.0);
         let found = root::divergence_pencil(&base.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
         match found {
@@ -157,34 +165,15 @@ fn agree(a: f64, b: f64, unit: f64) -> bool {
     a.is_finite() && b.is_finite() && (a - b).abs() <= STEP_AGREEMENT * b.abs() + ELASTICITY_FLOOR * unit.abs()
 }
 
-/// The critical root at the first onset and `∂λ/∂U`, or `None` with the reasons (§G4).
-fn flutter_root(wing: &Wing, flow: Flow, stability: &Stability, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
-    let crossing = stability.flutter()?;
-    let u = crossing.speed_m_s;
-    let before = nonsmooth.len();
-    if stability.tracking_ambiguous {
-        nonsmooth.push("flutter: mode tracking is ambiguous".into());
-    }
-    let first_speed = stability.locus.iter().map(|p| p.speed_m_s).fold(f64::INFINITY, f64::min);
-    let unstable_at_start = stability.locus.iter().any(|p| p.speed_m_s == first_speed && p.real >= 0.0)
-        || stability.crossings.first().is_some_and(|c| c.kind == CrossingKind::Offset);
-    if unstable_at_start {
-        nonsmooth.push("flutter: a mode is unstable from the first speed".into());
-    }
-    for c in stability.crossings.iter().filter(|c| !std::ptr::eq(*c, crossing)) {
-        if (c.speed_m_s - u).abs() <= CROSSING_SEPARATION * u {
-            nonsmooth.push(format!("flutter: another crossing ({} {:?}) at {:.4} m/s, within {CROSSING_SEPARATION} of the flutter speed", c.mode, c.kind, c.speed_m_s));
-        }
-    }
-    if let Some(p) = hump_below(stability, u) {
-        nonsmooth.push(format!("flutter: mode {} peaks at damping ratio {:.2e} at {:.2} m/s, below the flutter speed (a hump about to cross)", p.mode, p.damping_ratio, p.speed_m_s));
-    }
-    let omega = crossing.frequency_hz * TAU;
+/// The critical root at the flutter point `(u, f_hz)` and `∂λ/∂U`, or `None` with the
+/// reasons (§G4: not simple, or tangent to the axis).
+fn flutter_root(wing: &Wing, flow: Flow, u: f64, f_hz: f64, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
     let root = wing.model.state_matrix(flow, u).and_then(|a| {
-        let (lambda, gap) = root::continuing(&root::eigenvalues(&a)?, C64::new(0.0, omega))?;
+        let (lambda, gap) = root::continuing(&root::eigenvalues(&a)?, C64::new(0.0, f_hz * TAU))?;
         let d_speed = root::eigenvalue_derivative(&a, &root::state_matrix_speed_derivative(&wing.model, flow, u)?, lambda)?;
         Some((FlutterRoot { speed: u, lambda, d_speed }, gap))
     });
+    let before = nonsmooth.len();
     match &root {
         None => nonsmooth.push("flutter: the critical root is not a simple eigenvalue of the state matrix".into()),
         Some((r, gap)) => {
@@ -197,15 +186,21 @@ fn flutter_root(wing: &Wing, flow: Flow, stability: &Stability, nonsmooth: &mut 
             }
         }
     }
-    (nonsmooth.len() == before).then(|| root.map(|(r, _)| r)).flatten()
+    root.filter(|_| nonsmooth.len() == before).map(|(r, _)| r)
 }
 
-/// A local maximum of a tracked root's real part below `speed` with damping ratio under
-/// [`HUMP_DAMPING_RATIO`] (§G4).
-fn hump_below(stability: &Stability, speed: f64) -> Option<&crate::flutter::LocusPoint> {
-    let locus = &stability.locus;
-    (1..locus.len().saturating_sub(1)).map(|j| (&locus[j - 1], &locus[j], &locus[j + 1])).find_map(|(a, p, b)| {
-        let same = a.mode == p.mode && b.mode == p.mode;
-        (same && p.speed_m_s < speed && p.real >= a.real && p.real >= b.real && p.damping_ratio < HUMP_DAMPING_RATIO).then_some(p)
-    })
+/// The sweep dataset's gradient columns, in [`Gradients::row`] order: for each parameter
+/// `d_flutter_speed_m_s/d_NAME`, `d_flutter_frequency_hz/d_NAME`, `d_divergence_speed_m_s/d_NAME`.
+pub fn column_names(parameters: &[Parameter]) -> Vec<String> {
+    parameters
+        .iter()
+        .flat_map(|p| ["flutter_speed_m_s", "flutter_frequency_hz", "divergence_speed_m_s"].map(|o| format!("d_{o}/d_{}", p.name)))
+        .collect()
+}
+
+impl Gradients {
+    /// The values of [`column_names`] (`None`: empty cell).
+    pub fn row(&self) -> Vec<Option<f64>> {
+        self.entries.iter().flat_map(|(_, s)| [s.flutter_speed_m_s, s.flutter_frequency_hz, s.divergence_speed_m_s]).collect()
+    }
 }

@@ -249,3 +249,35 @@ fn sweep_column_names_follow_the_contract() {
     assert_eq!(row[0], g.entries[0].1.flutter_speed_m_s);
     assert_eq!(row[5], g.entries[1].1.divergence_speed_m_s);
 }
+
+#[test]
+fn sweep_spec_gradients_key_parses_and_the_sweep_refuses_it_until_wired() {
+    use barchain::sweep::SweepSpec;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let goland = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    let write = |name: &str, extra: &str| {
+        let path = dir.path().join(name);
+        let text = format!(
+            "case = {goland:?}\naero = \"sst\"\nflow = \"unsteady\"\nspeeds = {{ from = 2.0, to = 300.0, step = 2.0 }}\nsampling = \"grid\"\n{extra}\n[[axis]]\nparam = \"structure.EI\"\nvalues = [1e7]\n"
+        );
+        std::fs::write(&path, text).expect("write spec");
+        path
+    };
+    let with = write("with.toml", "gradients = [\"structure.GJ\", [\"structure.mass\", \"structure.inertia\"]]");
+    let spec = SweepSpec::load(&with).expect("spec loads");
+    assert_eq!(spec.gradients(), ["structure.GJ", "structure.mass+structure.inertia"]);
+    // An empty list is the default and leaves the spec hash (resume/merge identity) unchanged.
+    let plain = SweepSpec::load(&write("plain.toml", "")).expect("spec loads");
+    let empty = SweepSpec::load(&write("empty.toml", "gradients = []")).expect("spec loads");
+    assert_eq!(plain.spec_hash().unwrap(), empty.spec_hash().unwrap());
+    assert_ne!(plain.spec_hash().unwrap(), spec.spec_hash().unwrap());
+    let bin = env!("CARGO_BIN_EXE_barchain");
+    let out = std::process::Command::new(bin).args(["sweep", with.to_str().unwrap(), "--backend", "cpu", "--quiet"]).current_dir(dir.path()).output().expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("gradients"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::read_dir(dir.path()).unwrap().all(|e| !e.unwrap().path().extension().is_some_and(|x| x == "csv")), "nothing written");
+    let bad = write("bad.toml", "gradients = [\"structure.nope\"]");
+    let out = std::process::Command::new(bin).args(["sweep", bad.to_str().unwrap(), "--backend", "cpu", "--quiet"]).current_dir(dir.path()).output().expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("structure.nope"));
+}

@@ -303,6 +303,15 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     let spec = SweepSpec::load(&args.spec)?;
     let case = Case::load(spec.case_path())?;
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
+    if !spec.gradients().is_empty() {
+        for name in spec.gradients() {
+            barchain::gradient::Parameter::parse(name, &case)?;
+        }
+        return Err(Error::Usage(format!(
+            "{}: `gradients`: the d_…/d_… dataset columns are not wired into the sweep engine yet (issue 12 follow-up); use `barchain flutter --gradient` per design",
+            args.spec.display()
+        )));
+    }
     let designs = Designs::new(&spec, &base)?;
     let shard = match &args.shard {
         Some(text) => Shard::parse(text)?,

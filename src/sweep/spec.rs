@@ -9,6 +9,7 @@
 //! sampling = "lhs"                 # grid | lhs | sobol
 //! samples = 200                    # lhs / sobol only
 //! seed = 7                         # lhs (default 0) / sobol (absent: unscrambled)
+//! gradients = ["structure.GJ", ["structure.mass", "structure.inertia"]]   # optional (theory.md §G)
 //!
 //! [[axis]]
 //! param = "structure.EI"
@@ -181,6 +182,9 @@ pub struct SweepSpec {
     speeds: SpeedRange,
     sampling: Sampling,
     axes: Vec<Axis>,
+    /// Gradient parameters (theory.md §G); absent from the hash when empty, so older specs keep theirs.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    gradients: Vec<String>,
     #[serde(skip)]
     case_path: PathBuf,
     #[serde(skip)]
@@ -232,6 +236,11 @@ impl SweepSpec {
     /// How designs are drawn.
     pub fn sampling(&self) -> &Sampling {
         &self.sampling
+    }
+
+    /// Gradient parameters of `gradients = [...]` (theory.md §G): field paths, groups joined by `+`.
+    pub fn gradients(&self) -> &[String] {
+        &self.gradients
     }
 
     /// The axes, in spec order (the grid's last axis varies fastest).

@@ -35,6 +35,8 @@ struct RawSpec {
     seed: Option<Spanned<u64>>,
     #[serde(default)]
     axis: Vec<RawAxis>,
+    #[serde(default)]
+    gradients: Vec<RawParam>,
 }
 
 #[derive(Deserialize)]
@@ -58,6 +60,16 @@ enum SamplingKind {
 enum RawParam {
     One(String),
     Many(Vec<String>),
+}
+
+impl RawParam {
+    /// A gradient parameter's name: a list of fields scaled together joins with `+` (§G3).
+    fn joined(self) -> String {
+        match self {
+            RawParam::One(field) => field,
+            RawParam::Many(fields) => fields.join("+"),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -171,6 +183,7 @@ impl Source<'_> {
             speeds,
             sampling,
             axes,
+            gradients: raw.gradients.into_iter().map(RawParam::joined).collect(),
             case_path,
             spec_path: self.path.to_path_buf(),
         })

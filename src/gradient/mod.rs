@@ -121,14 +121,14 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
                 Some([c, plus, minus]) if agree(plus.0, minus.0, f.speed * unit) && agree(plus.1, minus.1, f.lambda.im / TAU * unit) => {
                     (s.flutter_speed_m_s, s.flutter_frequency_hz) = (Some(c.0), Some(c.1));
                 }
-                other => nonsmooth.push(format!("{}: the one-sided flutter differences disagree ({other:?}: central, forward, backward)", p.name)),
+                other => nonsmooth.push(disagreement(&p.name, "flutter", other.map(|d| d.map(|x| x.0)))),
             }
         }
         if let Some(nu) = divergence {
             let ud = 1.0 / nu.re.sqrt();
             match differences(&sides, centre[1], 1, h).map(|d| d.map(|dn| -0.5 * ud / nu.re * dn.re)) {
                 Some([c, plus, minus]) if agree(plus, minus, ud * unit) => s.divergence_speed_m_s = Some(c),
-                other => nonsmooth.push(format!("{}: the one-sided divergence differences disagree ({other:?}: central, forward, backward)", p.name)),
+                other => nonsmooth.push(disagreement(&p.name, "divergence", other)),
             }
         }
         entries.push((p.name.clone(), s));
@@ -145,6 +145,15 @@ fn continued_roots(w: &Wing, flow: Flow, flutter: Option<&FlutterRoot>, divergen
     });
     let pencil = divergence.and_then(|nu| root::continuing(&root::eigenvalues(&root::divergence_pencil(&w.model)?)?, nu));
     [critical.map(|r| r.0), pencil.map(|r| r.0)]
+}
+
+/// Why a parameter's derivatives of `what` are null: no continued root at a step, or the
+/// one-sided speed derivatives `[central, forward, backward]` disagree.
+fn disagreement(name: &str, what: &str, speeds: Option<[f64; 3]>) -> String {
+    match speeds {
+        None => format!("{name}: {what}: no continued root at p ± h"),
+        Some([c, f, b]) => format!("{name}: {what}: one-sided differences disagree (central {c:.6e}, forward {f:.6e}, backward {b:.6e})"),
+    }
 }
 
 /// The central, forward and backward differences of sample column `col` about `centre` (§G3).

@@ -275,7 +275,7 @@ fn sweep_spec_gradients_key_parses_and_the_sweep_refuses_it_until_wired() {
     let out = std::process::Command::new(bin).args(["sweep", with.to_str().unwrap(), "--backend", "cpu", "--quiet"]).current_dir(dir.path()).output().expect("runs");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("gradients"), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(std::fs::read_dir(dir.path()).unwrap().all(|e| !e.unwrap().path().extension().is_some_and(|x| x == "csv")), "nothing written");
+    assert!(std::fs::read_dir(dir.path()).unwrap().all(|e| e.unwrap().path().extension().is_none_or(|x| x != "csv")), "nothing written");
     let bad = write("bad.toml", "gradients = [\"structure.nope\"]");
     let out = std::process::Command::new(bin).args(["sweep", bad.to_str().unwrap(), "--backend", "cpu", "--quiet"]).current_dir(dir.path()).output().expect("runs");
     assert_eq!(out.status.code(), Some(2));

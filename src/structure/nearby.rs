@@ -100,7 +100,7 @@ fn shapes_of(chain: &BarChain, u: &DMatrix<f64>, theta: &[f64]) -> Result<(Vec<f
     let n = chain.len();
     let mut shapes = DMatrix::zeros(2 * n, theta.len());
     for (c, &t) in theta.iter().enumerate() {
-        if !(t > 0.0) {
+        if t.is_nan() || t <= 0.0 {
             return Err(ModeError::Singular);
         }
         let (mut phi, mut th) = (0.0, 0.0);

@@ -241,13 +241,8 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
             result.warnings.push(w);
         }
     }
-    let gradient = match &args.gradient {
-        Some(list) => {
-            let parameters = barchain::gradient::Parameter::parse_list(list, &case)?;
-            Some(barchain::gradient::gradients(&wing, theory, method, &result, &parameters)?)
-        }
-        None => None,
-    };
+    let gradient_of = |list: &str| barchain::gradient::gradients(&wing, theory, method, &result, &barchain::gradient::Parameter::parse_list(list, &case)?);
+    let gradient = args.gradient.as_deref().map(gradient_of).transpose()?;
     if let Some(path) = &args.locus {
         let text = report::locus_csv(&result.locus).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         std::fs::write(path, text).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
@@ -303,14 +298,9 @@ fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     let spec = SweepSpec::load(&args.spec)?;
     let case = Case::load(spec.case_path())?;
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
-    if !spec.gradients().is_empty() {
-        for name in spec.gradients() {
-            barchain::gradient::Parameter::parse(name, &case)?;
-        }
-        return Err(Error::Usage(format!(
-            "{}: `gradients`: the d_…/d_… dataset columns are not wired into the sweep engine yet (issue 12 follow-up); use `barchain flutter --gradient` per design",
-            args.spec.display()
-        )));
+    if !barchain::gradient::Parameter::parse_names(spec.gradients(), &case)?.is_empty() {
+        let why = "`gradients`: the d_…/d_… dataset columns are not wired into the sweep engine yet (issue 12 follow-up); use `barchain flutter --gradient` per design";
+        return Err(Error::Usage(format!("{}: {why}", args.spec.display())));
     }
     let designs = Designs::new(&spec, &base)?;
     let shard = match &args.shard {

@@ -41,6 +41,11 @@ impl Parameter {
         text.split(',').map(str::trim).filter(|s| !s.is_empty()).map(|s| Parameter::parse(s, case)).collect()
     }
 
+    /// Parse a list of names (a sweep spec's `gradients`), each as [`Parameter::parse`].
+    pub fn parse_names(names: &[String], case: &Case) -> Result<Vec<Parameter>, Error> {
+        names.iter().map(|s| Parameter::parse(s, case)).collect()
+    }
+
     /// Parse one parameter: a field path, or fields joined by `+` (scaled together).
     pub fn parse(text: &str, case: &Case) -> Result<Parameter, Error> {
         let fields: Vec<String> = text.split('+').map(|f| f.trim().to_owned()).collect();

@@ -79,10 +79,40 @@ impl Wing {
     /// Discretise, extract `case.analysis.modes` modes (banded solver) and build the modal
     /// model for a strip theory.
     pub fn build(case: &Case, theory: StripTheory) -> Result<Wing, Error> {
+        Wing::assemble(case, theory, None)
+    }
+
+    /// The wing of a nearby `case` (a perturbed design, theory.md §G2): like [`Wing::build`], but
+    /// the modes of `self` are reused when the bar chain is unchanged (aero and density fields)
+    /// and otherwise continued from them ([`Modes::near`], smooth in the design), and the 3-D
+    /// scaling is reused when the planform, aero options and strips are unchanged.
+    /// `theory` must be the one `self` was built with.
+    pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<Wing, Error> {
+        Wing::assemble(case, theory, Some(self))
+    }
+
+    /// This wing with its modes converged as far as [`Modes::near`] takes them (the base point
+    /// of model differences, §G2).
+    pub fn polished(&self) -> Result<Wing, Error> {
+        let modes = self.modes.near(&self.chain)?;
+        let model = modal_model(&self.case, &self.chain, &modes, &self.scaling);
+        Ok(Wing { modes, model, ..self.clone() })
+    }
+
+    fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>) -> Result<Wing, Error> {
         let chain = BarChain::from_case(case, case.analysis.segments);
-        let modes = Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?;
+        let count = case.analysis.modes;
+        let modes = match near {
+            Some(w) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
+            Some(w) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
+            _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
+        };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
-        let scaling = Scaling::for_case(case, theory, &y_mid)?;
+        let same_strips = |w: &Wing| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());
+        let scaling = match near {
+            Some(w) if w.case.wing == case.wing && w.case.aero == case.aero && same_strips(w) => w.scaling.clone(),
+            _ => Scaling::for_case(case, theory, &y_mid)?,
+        };
         let model = modal_model(case, &chain, &modes, &scaling);
         Ok(Wing { case: case.clone(), chain, modes, scaling, model })
     }

@@ -383,7 +383,10 @@ fn a_sweep_survives_a_requeue_and_a_cancel_on_a_real_slurm_cluster() {
     cluster.wait("the requeued task 2 to start again", || match cluster.job(&two, "JobState")?.as_str() {
         "PENDING" if released.elapsed() >= Duration::from_secs(1) => {
             released = Instant::now();
-            cluster.slurm("scontrol", &["update", &format!("jobid={two}"), "StartTime=now"]).err().map(|e| panic!("release task 2: {e}"))
+            // The job may leave PENDING between the query and the update, which then fails:
+            // the bounded wait asks again.
+            let _ = cluster.slurm("scontrol", &["update", &format!("jobid={two}"), "StartTime=now"]);
+            None
         }
         "PENDING" => None,
         _ => Some(()),

@@ -128,6 +128,10 @@ struct FlutterArgs {
     /// inertia μ l + Δμ, recomputed wind-off modes (added to --locus/--plot) and the flutter roots.
     #[arg(long)]
     quasi_linear: bool,
+    /// Gradients of the flutter speed, flutter frequency and divergence speed (theory.md §G) with
+    /// respect to case fields, comma-separated; `a+b` scales fields together (per unit relative change).
+    #[arg(long, value_name = "FIELD,…")]
+    gradient: Option<String>,
     /// With --quasi-linear: leave point bodies (tip rod) out of Δμ (§N option; default: included).
     #[arg(long)]
     exclude_bodies: bool,
@@ -204,6 +208,9 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
     let wing = Wing::build(&case, theory)?;
     let speeds = static_section::flutter_speeds(&args.speeds, &case, &wing.model)?;
     if args.quasi_linear || args.alpha.is_some() {
+        if args.gradient.is_some() {
+            return Err(Error::Usage("--gradient is for the linear analysis; it cannot be combined with --quasi-linear/--alpha".into()));
+        }
         return static_section::quasi_linear_command(&args, &case, &wing, method, &speeds);
     }
     let mut result = analyse(&wing.model, method, &speeds)?;
@@ -217,6 +224,8 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
             result.warnings.push(w);
         }
     }
+    let gradient_of = |list: &str| barchain::gradient::gradients(&wing, theory, method, &result, &barchain::gradient::Parameter::parse_list(list, &case)?);
+    let gradient = args.gradient.as_deref().map(gradient_of).transpose()?;
     if let Some(path) = &args.locus {
         let text = report::locus_csv(&result.locus).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         std::fs::write(path, text).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
@@ -227,13 +236,16 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
     let names = (format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase());
     if args.json {
         let names = [names.0.clone(), names.1.clone(), names.2.clone()];
-        let rep = static_section::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source)?;
+        let rep = static_section::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source, gradient.as_ref())?;
         println!("{rep}");
     } else {
         println!("{} — {}, {} flow, {} method, {} segments, {} modes ({})", case.name, names.0, names.1, names.2,
             case.analysis.segments, case.analysis.modes, wing.scaling.source);
         print!("{}", report::modes_table(&wing.modes.info));
         print!("{}", report::stability_text(&result));
+        if let Some(g) = &gradient {
+            print!("{}", report::gradient_text(g));
+        }
     }
     Ok(())
 }

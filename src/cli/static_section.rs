@@ -228,7 +228,7 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
     write_locus_and_plot(&args.locus, &args.plot, &format!("{} — typical section at {:.0} % span", case.name, 100.0 * args.at), &result)?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     if args.json {
-        let mut value = flutter_report_json(&case, &names, &modes.info, &result, &scaling.source)?;
+        let mut value = flutter_report_json(&case, &names, &modes.info, &result, &scaling.source, None)?;
         value["section"] = serde_json::to_value(&tuned).map_err(|e| Error::Output(e.to_string()))?;
         print_json(&value)
     } else {
@@ -285,6 +285,7 @@ pub(super) fn flutter_report_json(
     modes: &[barchain::structure::ModeInfo],
     result: &Stability,
     kappa_source: &str,
+    gradient: Option<&barchain::gradient::Gradients>,
 ) -> Result<Value, Error> {
     let rep = report::FlutterReport {
         case: &case.name,
@@ -298,6 +299,8 @@ pub(super) fn flutter_report_json(
         subcritical_damping_ratio: result.subcritical_damping_ratio,
         warnings: &result.warnings,
         kappa_source,
+        gradient,
+        gradient_nonsmooth: gradient.map(|g| g.nonsmooth.as_slice()),
         version: barchain::VERSION,
     };
     serde_json::to_value(&rep).map_err(|e| Error::Output(e.to_string()))
@@ -330,7 +333,7 @@ pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing,
     let stability = &result.stability;
     super::outputs::check_finite_result(&wing.modes.info, stability)?;
     if args.json {
-        let mut value = flutter_report_json(case, &names, &wing.modes.info, stability, &wing.scaling.source)?;
+        let mut value = flutter_report_json(case, &names, &wing.modes.info, stability, &wing.scaling.source, None)?;
         let tips: Vec<Value> = result
             .speeds
             .iter()

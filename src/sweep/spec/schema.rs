@@ -36,6 +36,8 @@ struct RawSpec {
     check_modes: Option<Spanned<usize>>,
     #[serde(default)]
     axis: Vec<RawAxis>,
+    #[serde(default)]
+    gradients: Vec<RawParam>,
 }
 
 #[derive(Deserialize)]
@@ -59,6 +61,16 @@ enum SamplingKind {
 enum RawParam {
     One(String),
     Many(Vec<String>),
+}
+
+impl RawParam {
+    /// A gradient parameter's name: a list of fields scaled together joins with `+` (§G3).
+    fn joined(self) -> String {
+        match self {
+            RawParam::One(field) => field,
+            RawParam::Many(fields) => fields.join("+"),
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -173,6 +185,7 @@ impl Source<'_> {
             sampling,
             axes,
             check_modes: raw.check_modes.map(|k| k.into_inner()),
+            gradients: raw.gradients.into_iter().map(RawParam::joined).collect(),
             case_path,
             spec_path: self.path.to_path_buf(),
         })

@@ -281,3 +281,52 @@ fn sweep_spec_gradients_key_parses_and_the_sweep_refuses_it_until_wired() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("structure.nope"));
 }
+
+#[test]
+fn a_sweep_writes_the_gradients_of_the_single_analysis_and_flags_nonsmooth_rows() {
+    sweep_gradients_equal_single_analysis("pazy", "sst", "[\"structure.GJ\", \"structure.point_mass.0.mass\"]",
+        "[[axis]]\nparam = \"structure.GJ\"\nvalues = [4.5, 5.27, 6.8]\n[[axis]]\nparam = \"structure.point_mass.0.mass\"\nvalues = [0.029, 0.05075]\n", 150.0);
+    // Unstable from the first speed (issue 8's swept-forward Goland): flagged, no flutter gradient.
+    let flagged = sweep_gradients_equal_single_analysis("goland", "sst", "[\"structure.GJ\"]",
+        "[[axis]]\nparam = \"wing.sweep_deg\"\nvalues = [0.0, -79.99]\n", 400.0);
+    assert_eq!(flagged, 1);
+}
+
+/// Runs a sweep of `name` with `gradients` over `axes` and checks every row against the
+/// single analysis; returns how many rows were flagged `gradient_nonsmooth`.
+fn sweep_gradients_equal_single_analysis(name: &str, aero: &str, gradient_list: &str, axes: &str, top: f64) -> usize {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("spec.toml");
+    let case_path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("cases/{name}.toml"));
+    std::fs::write(
+        &path,
+        format!("case = {case_path:?}\naero = \"{aero}\"\nflow = \"unsteady\"\nspeeds = {{ from = 1.0, to = {top:?}, step = 2.0 }}\nsampling = \"grid\"\ncheck_modes = 0\ngradients = {gradient_list}\n{axes}"),
+    )
+    .unwrap();
+    let spec = barchain::sweep::SweepSpec::load(&path).unwrap();
+    let base_case = Case::load(spec.case_path()).unwrap();
+    let base = spec.validate_fields(|f| base_case.get(f).map_err(|e| e.to_string())).unwrap();
+    let designs = barchain::sweep::Designs::new(&spec, &base).unwrap();
+    let evaluator = barchain::sweep::engine::Evaluator::new(&spec, base_case.clone(), &designs).unwrap();
+    let rows = evaluator.evaluate_cpu(&(0..designs.len()).collect::<Vec<_>>()).unwrap();
+    let mut flagged = 0;
+    for row in &rows {
+        let c = barchain::sweep::engine::design_case(&base_case, &designs, row.design).unwrap();
+        let wing = Wing::build(&c, Sst).unwrap();
+        let stability = analyse(&wing.model, Method::Ss, &speeds(1.0, top, 0.5)).unwrap();
+        let params: Vec<Parameter> = spec.gradients().iter().map(|p| Parameter::parse(p, &c).unwrap()).collect();
+        let want = gradients(&wing, Sst, Method::Ss, &stability, &params).unwrap();
+        assert_eq!(row.gradients.len(), 3 * params.len());
+        let nonsmooth = row.flags.contains(&barchain::sweep::Flag::GradientNonsmooth);
+        assert_eq!(nonsmooth, !want.nonsmooth.is_empty(), "design {}: {:?}", row.design, want.nonsmooth);
+        flagged += usize::from(nonsmooth);
+        for (got, want) in row.gradients.iter().zip(want.row()) {
+            match (got, want) {
+                (Some(g), Some(w)) => assert!((g - w).abs() <= 1e-6 * w.abs().max(1e-9), "design {}: {g} vs {w}", row.design),
+                (None, None) => {}
+                other => panic!("design {}: {other:?}", row.design),
+            }
+        }
+    }
+    flagged
+}

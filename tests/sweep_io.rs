@@ -89,6 +89,7 @@ fn fake(designs: &Designs) -> impl FnMut(&[usize]) -> Result<Vec<DesignResult>, 
                     } else {
                         Backend::Cpu
                     },
+                    gradients: Vec::new(),
                 }
             })
             .collect())

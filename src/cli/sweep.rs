@@ -64,10 +64,7 @@ pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
     });
-    if !barchain::gradient::Parameter::parse_names(spec.gradients(), &Case::load(spec.case_path())?)?.is_empty() {
-        let why = "`gradients`: the d_…/d_… dataset columns are not wired into the sweep engine yet (issue 12 follow-up); use `barchain flutter --gradient` per design";
-        return Err(Error::Usage(format!("{}: {why}", args.spec.display())));
-    }
+    barchain::gradient::Parameter::parse_names(spec.gradients(), &Case::load(spec.case_path())?)?;
     if let Some(tasks) = args.slurm {
         let case = Case::load(spec.case_path())?;
         let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;

@@ -201,9 +201,14 @@ fn flutter_root(wing: &Wing, flow: Flow, u: f64, f_hz: f64, nonsmooth: &mut Vec<
 /// The sweep dataset's gradient columns, in [`Gradients::row`] order: for each parameter
 /// `d_flutter_speed_m_s/d_NAME`, `d_flutter_frequency_hz/d_NAME`, `d_divergence_speed_m_s/d_NAME`.
 pub fn column_names(parameters: &[Parameter]) -> Vec<String> {
-    parameters
-        .iter()
-        .flat_map(|p| ["flutter_speed_m_s", "flutter_frequency_hz", "divergence_speed_m_s"].map(|o| format!("d_{o}/d_{}", p.name)))
+    columns_of(parameters.iter().map(|p| p.name.as_str()))
+}
+
+/// [`column_names`] for parameter names as written (a spec's `gradients`).
+pub fn columns_of<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    names
+        .into_iter()
+        .flat_map(|name| ["flutter_speed_m_s", "flutter_frequency_hz", "divergence_speed_m_s"].map(|o| format!("d_{o}/d_{name}")))
         .collect()
 }
 

@@ -12,6 +12,8 @@ use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
 use crate::flutter::{analyse, divergence_speed, Flow, Method, ModalModel, Stability};
+use crate::gradient::{gradients_at, CriticalPoint, Gradients, Parameter};
+use crate::Wing;
 use crate::structure::{BarChain, ModeSolver, Modes};
 use rayon::prelude::*;
 use super::cache::BoundedCache;
@@ -44,6 +46,7 @@ pub struct Evaluator<'a> {
     speeds: Vec<f64>,
     core_speeds: Vec<f64>,
     check_every: Option<usize>,
+    gradients: Vec<Parameter>,
     modes: BoundedCache<String, (BarChain, Modes)>,
     scalings: BoundedCache<String, Scaling>,
     /// Where the time went.
@@ -59,6 +62,7 @@ pub struct PhaseTimes {
     core_ns: AtomicU64,
     screen_eigenproblems: AtomicU64,
     core_designs: AtomicU64,
+    gradient_ns: AtomicU64,
 }
 
 impl PhaseTimes {
@@ -66,10 +70,11 @@ impl PhaseTimes {
         counter.fetch_add(since.elapsed().as_nanos() as u64, Ordering::Relaxed);
     }
 
-    /// `(phase, CPU seconds)` for modes (with the modal model), screen and stability core.
-    pub fn seconds(&self) -> [(&'static str, f64); 3] {
+    /// `(phase, CPU seconds)` for modes (with the modal model), screen, stability core and
+    /// gradients.
+    pub fn seconds(&self) -> [(&'static str, f64); 4] {
         let s = |c: &AtomicU64| c.load(Ordering::Relaxed) as f64 * 1e-9;
-        [("modes", s(&self.modes_ns)), ("screen", s(&self.screen_ns)), ("refine", s(&self.core_ns))]
+        [("modes", s(&self.modes_ns)), ("screen", s(&self.screen_ns)), ("refine", s(&self.core_ns)), ("gradient", s(&self.gradient_ns))]
     }
 
     /// Screen eigenproblems solved and designs analysed by the stability core.
@@ -102,6 +107,7 @@ impl<'a> Evaluator<'a> {
         };
         let checks = spec.check_modes(designs.len());
         let speeds = spec.speeds().speeds_m_s();
+        let gradients = Parameter::parse_names(spec.gradients(), &base).map_err(|e| SweepError::Evaluator { message: format!("gradients: {e}") })?;
         Ok(Evaluator {
             base,
             designs,
@@ -110,6 +116,7 @@ impl<'a> Evaluator<'a> {
             core_speeds: core_base_grid(&speeds),
             speeds,
             check_every: (checks > 0).then(|| designs.len() / checks),
+            gradients,
             modes: BoundedCache::default(),
             scalings: BoundedCache::default(),
             times: PhaseTimes::default(),
@@ -224,7 +231,9 @@ impl<'a> Evaluator<'a> {
             subcritical_damping_ratio: summary.min_damping,
             flags,
             backend,
+            gradients: Vec::new(),
         };
+        let mut point = CriticalPoint { divergence_m_s: divergence, ..CriticalPoint::default() };
         if !(summary.suspicious || summary.unconverged) {
             row.flags.push(Flag::ScreenOnly);
         } else {
@@ -236,6 +245,17 @@ impl<'a> Evaluator<'a> {
             row.flags.push(Flag::Refined);
             fill_row(&mut row, &stability);
             row.subcritical_damping_ratio = subcritical_damping_ratio(points, &self.speeds, &stability);
+            point = CriticalPoint::of(&stability);
+        }
+        if !self.gradients.is_empty() {
+            let started = Instant::now();
+            let gradients = self.gradients(index, &point);
+            PhaseTimes::add(&self.times.gradient_ns, started);
+            let gradients = gradients?;
+            row.gradients = gradients.row();
+            if !gradients.nonsmooth.is_empty() {
+                row.flags.push(Flag::GradientNonsmooth);
+            }
         }
         if self.check_every.is_some_and(|every| every > 0 && index % every == 0) {
             row.flags.push(Flag::ModesChecked);
@@ -244,6 +264,18 @@ impl<'a> Evaluator<'a> {
             }
         }
         Ok(row)
+    }
+
+    /// The spec's gradients of design `index` at its critical `point` (§G), on the same modes
+    /// and scaling the row was computed with.
+    fn gradients(&self, index: usize, point: &CriticalPoint) -> Result<Gradients, SweepError> {
+        let case = design_case(&self.base, self.designs, index)?;
+        let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
+        let scaling = self.scaling(&case, &structure.0).map_err(|e| design_error(index, e))?;
+        let (chain, modes) = (structure.0.clone(), structure.1.clone());
+        let model = modal_model(&case, &chain, &modes, &scaling);
+        let wing = Wing { case, chain, modes, scaling: (*scaling).clone(), model };
+        gradients_at(&wing, self.theory, self.flow(), point, &self.gradients).map_err(|e| design_error(index, e))
     }
 
     /// Whether design `index` with twice the retained modes flutters more than

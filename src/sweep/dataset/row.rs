@@ -39,6 +39,9 @@ pub enum Flag {
     ModesChecked,
     /// With twice the modes the flutter speed moved by more than 2 % or its mode changed.
     ModesUnconverged,
+    /// Some gradient of the row is empty although its quantity exists: the point is not
+    /// differentiable there (a mode switch, a hump appearing, ambiguous tracking, §G4).
+    GradientNonsmooth,
 }
 
 impl Flag {
@@ -52,6 +55,7 @@ impl Flag {
             Flag::UnstableAtStart => "unstable_at_start",
             Flag::ModesChecked => "modes_checked",
             Flag::ModesUnconverged => "modes_unconverged",
+            Flag::GradientNonsmooth => "gradient_nonsmooth",
         }
     }
 }
@@ -105,6 +109,10 @@ pub struct DesignResult {
     pub flags: Vec<Flag>,
     /// Where the screen ran.
     pub backend: Backend,
+    /// The spec's gradient columns (`d_flutter_speed_m_s/d_NAME` …, §G), in order; `None`
+    /// where undefined.
+    #[serde(default)]
+    pub gradients: Vec<Option<f64>>,
 }
 
 impl DesignResult {
@@ -132,6 +140,7 @@ impl DesignResult {
                 .join(";"),
             self.backend.as_str().to_string(),
         ]);
+        cells.extend(self.gradients.iter().map(|&g| optional(g)));
         cells
     }
 }
@@ -151,10 +160,11 @@ fn optional(x: Option<f64>) -> String {
 }
 
 /// The dataset header for the swept `columns`: `design`, the swept fields, [`RESULT_COLUMNS`].
-pub fn header(columns: &[String]) -> Vec<String> {
+pub fn header(columns: &[String], gradient_columns: &[String]) -> Vec<String> {
     std::iter::once("design".to_string())
         .chain(columns.iter().cloned())
         .chain(RESULT_COLUMNS.iter().map(|c| c.to_string()))
+        .chain(gradient_columns.iter().cloned())
         .collect()
 }
 
@@ -226,6 +236,7 @@ mod tests {
                 Flag::TrackingAmbiguous,
             ],
             backend: Backend::Cpu,
+            gradients: Vec::new(),
         };
         assert_eq!(row.cells(&[])[9], "refined;tracking_ambiguous");
     }

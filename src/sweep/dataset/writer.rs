@@ -25,6 +25,8 @@ pub struct RunIdentity {
     pub case_sha256: String,
     /// The shard this run evaluates.
     pub shard: Shard,
+    /// Columns after the result columns: the spec's gradient columns (§G).
+    pub gradient_columns: Vec<String>,
 }
 
 impl RunIdentity {
@@ -34,6 +36,7 @@ impl RunIdentity {
             spec_hash: spec.spec_hash()?,
             case_sha256: spec.case_sha256()?,
             shard,
+            gradient_columns: crate::gradient::columns_of(spec.gradients().iter().map(String::as_str)),
         })
     }
 
@@ -96,7 +99,7 @@ impl<'d> DatasetWriter<'d> {
             identity.spec_hash.clone(),
             identity.case_sha256.clone(),
             identity.shard,
-            header(designs.columns()),
+            header(designs.columns(), &identity.gradient_columns),
             designs.len(),
         );
         let (file, progress) = match (partial.exists(), mode.resume, mode.force) {

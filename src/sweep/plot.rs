@@ -11,10 +11,18 @@ use super::designs::grid_position;
 use super::spec::{Sampling, SweepSpec};
 use super::SweepError;
 
+/// Most rows a summary plot draws: past it every k-th row is drawn (and the caption says so),
+/// which keeps the figure legible and its memory bounded whatever the design count.
+pub const MAX_PLOTTED_ROWS: usize = 5_000;
+
 /// The flutter speeds of a dataset, with each design's value on every axis (its first field).
 struct Points {
-    /// `(design, value on each axis, flutter speed)` per row.
+    /// `(design, value on each axis, flutter speed)` per drawn row.
     rows: Vec<(usize, Vec<f64>, Option<f64>)>,
+    /// Rows of the dataset (`rows` holds every `stride`-th of them).
+    total: usize,
+    /// One row in `stride` is drawn.
+    stride: usize,
 }
 
 impl Points {
@@ -23,8 +31,10 @@ impl Points {
             path: dataset.to_path_buf(),
             message,
         };
-        let mut reader =
-            csv::Reader::from_path(dataset).map_err(|e| fail(format!("cannot open: {e}")))?;
+        let open = || csv::Reader::from_path(dataset).map_err(|e| fail(format!("cannot open: {e}")));
+        let total = open()?.records().count();
+        let stride = total.div_ceil(MAX_PLOTTED_ROWS).max(1);
+        let mut reader = open()?;
         let headers = reader
             .headers()
             .map_err(|e| fail(format!("unreadable header: {e}")))?
@@ -43,7 +53,7 @@ impl Points {
             .map(|axis| column(axis.fields.first().map_or("", String::as_str)))
             .collect::<Result<Vec<_>, _>>()?;
         let mut rows = Vec::new();
-        for (line, record) in reader.records().enumerate() {
+        for (line, record) in reader.records().enumerate().step_by(stride) {
             let record = record.map_err(|e| fail(format!("unreadable row {}: {e}", line + 1)))?;
             let cell = |k: usize| record.get(k).unwrap_or_default();
             let bad = |k: usize| fail(format!("row {}: {:?} is not a number", line + 1, cell(k)));
@@ -60,7 +70,15 @@ impl Points {
             };
             rows.push((design, values, speed));
         }
-        Ok(Points { rows })
+        Ok(Points { rows, total, stride })
+    }
+
+    /// What the caption says of the rows drawn: `N designs`, or `M drawn, one in k of N designs`.
+    fn described(&self) -> String {
+        match self.stride {
+            1 => format!("{} designs", self.total),
+            k => format!("{} drawn, one in {k} of {} designs", self.rows.len(), self.total),
+        }
     }
 
     fn speed_range(&self, spec: &SweepSpec) -> (f64, f64) {
@@ -132,7 +150,7 @@ fn heat_map(svg: &Path, spec: &SweepSpec, points: &Points, counts: [usize; 2]) -
     let axes = spec.axes();
     let mut chart = ChartBuilder::on(&main)
         .caption(
-            "flutter speed, m/s (grey: no flutter in the speed range)",
+            format!("flutter speed, m/s (grey: no flutter in the speed range; {})", points.described()),
             ("sans-serif", 18),
         )
         .margin(12)
@@ -208,9 +226,9 @@ fn panels(svg: &Path, spec: &SweepSpec, points: &Points) -> Drawn {
         let mut chart = ChartBuilder::on(area)
             .caption(
                 format!(
-                    "flutter speed against {} ({fluttering} of {} designs flutter)",
+                    "flutter speed against {} (flutter in {fluttering} of {})",
                     axis.label(),
-                    points.rows.len()
+                    points.described()
                 ),
                 ("sans-serif", 16),
             )

@@ -7,6 +7,9 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+/// A complex eigenvector.
+type Vector = DVector<Complex<f64>>;
+
 /// Inverse-iteration steps per start vector (one or two are normally enough).
 const MAX_STEPS: usize = 4;
 /// Start vectors tried before giving up.
@@ -31,7 +34,7 @@ pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Com
 /// The right eigenvector `v` of `a` for `lambda` and the right eigenvector `u` of `aᵀ` for the
 /// same `lambda` (the conjugate of the left eigenvector: `uᵀ a = λ uᵀ`), from one factorisation
 /// of `a − λ I`, as in [`eigenvector`]. The left one is `None` when it does not converge.
-pub fn eigenvector_pair(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
+pub fn eigenvector_pair(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(Vector, Option<Vector>)> {
     let (lu, norm) = factor(a, lambda)?;
     let right = iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))?;
     let left = iterate(&lu, norm, |v| residual(a, lambda, v, true), |v| lu.solve_transposed(v));

@@ -10,9 +10,12 @@ use std::sync::{Arc, Mutex, MutexGuard};
 /// Entries kept by a [`BoundedCache`] (a bar chain with its modes is ~26 kB at n = 200).
 pub const CACHE_CAPACITY: usize = 512;
 
+/// The values by key, and the keys in insertion order.
+type Entries<K, V> = (HashMap<K, Arc<V>>, VecDeque<K>);
+
 /// A memo of at most [`CACHE_CAPACITY`] values, evicting the oldest entry first.
 pub struct BoundedCache<K, V> {
-    inner: Mutex<(HashMap<K, Arc<V>>, VecDeque<K>)>,
+    inner: Mutex<Entries<K, V>>,
 }
 
 impl<K: Hash + Eq + Clone, V> Default for BoundedCache<K, V> {
@@ -51,7 +54,7 @@ impl<K: Hash + Eq + Clone, V> BoundedCache<K, V> {
         self.len() == 0
     }
 
-    fn lock(&self) -> MutexGuard<'_, (HashMap<K, Arc<V>>, VecDeque<K>)> {
+    fn lock(&self) -> MutexGuard<'_, Entries<K, V>> {
         self.inner.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 }

@@ -220,18 +220,10 @@ impl<'a> Evaluator<'a> {
             summary = summarise(&self.screen_cpu(model), &self.speeds, divergence);
         }
         let mut row = DesignResult {
-            design: index,
-            flutter_speed_m_s: None,
-            flutter_frequency_hz: None,
-            flutter_reduced_frequency: None,
-            flutter_mode: None,
-            crossings: 0,
-            first_offset_m_s: None,
             divergence_speed_m_s: divergence,
             subcritical_damping_ratio: summary.min_damping,
             flags,
-            backend,
-            gradients: Vec::new(),
+            ..DesignResult::new(index, backend)
         };
         let mut point = CriticalPoint { divergence_m_s: divergence, ..CriticalPoint::default() };
         if !(summary.suspicious || summary.unconverged) {
@@ -257,7 +249,7 @@ impl<'a> Evaluator<'a> {
                 row.flags.push(Flag::GradientNonsmooth);
             }
         }
-        if self.check_every.is_some_and(|every| every > 0 && index % every == 0) {
+        if self.check_every.is_some_and(|every| every > 0 && index.is_multiple_of(every)) {
             row.flags.push(Flag::ModesChecked);
             if self.modes_unconverged(index, &row)? {
                 row.flags.push(Flag::ModesUnconverged);

@@ -116,6 +116,25 @@ pub struct DesignResult {
 }
 
 impl DesignResult {
+    /// The row of `design` screened on `backend` before any result is filled in: no flutter,
+    /// no crossing, no divergence, no flags.
+    pub fn new(design: usize, backend: Backend) -> DesignResult {
+        DesignResult {
+            design,
+            flutter_speed_m_s: None,
+            flutter_frequency_hz: None,
+            flutter_reduced_frequency: None,
+            flutter_mode: None,
+            crossings: 0,
+            first_offset_m_s: None,
+            divergence_speed_m_s: None,
+            subcritical_damping_ratio: None,
+            flags: Vec::new(),
+            backend,
+            gradients: Vec::new(),
+        }
+    }
+
     /// The CSV cells of this row, given its swept values.
     pub(super) fn cells(&self, values: &[f64]) -> Vec<String> {
         let mut flags = self.flags.clone();
@@ -221,22 +240,8 @@ mod tests {
             assert_eq!(json, Some(format!("\"{}\"", flag.as_str())));
         }
         let row = DesignResult {
-            design: 0,
-            flutter_speed_m_s: None,
-            flutter_frequency_hz: None,
-            flutter_reduced_frequency: None,
-            flutter_mode: None,
-            crossings: 0,
-            first_offset_m_s: None,
-            divergence_speed_m_s: None,
-            subcritical_damping_ratio: None,
-            flags: vec![
-                Flag::TrackingAmbiguous,
-                Flag::Refined,
-                Flag::TrackingAmbiguous,
-            ],
-            backend: Backend::Cpu,
-            gradients: Vec::new(),
+            flags: vec![Flag::TrackingAmbiguous, Flag::Refined, Flag::TrackingAmbiguous],
+            ..DesignResult::new(0, Backend::Cpu)
         };
         assert_eq!(row.cells(&[])[9], "refined;tracking_ambiguous");
     }

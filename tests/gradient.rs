@@ -251,7 +251,7 @@ fn sweep_column_names_follow_the_contract() {
 }
 
 #[test]
-fn sweep_spec_gradients_key_parses_and_the_sweep_refuses_it_until_wired() {
+fn sweep_spec_gradients_key_parses_and_the_sweep_writes_its_columns() {
     use barchain::sweep::SweepSpec;
     let dir = tempfile::tempdir().expect("tempdir");
     let goland = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
@@ -273,9 +273,14 @@ fn sweep_spec_gradients_key_parses_and_the_sweep_refuses_it_until_wired() {
     assert_ne!(plain.spec_hash().unwrap(), spec.spec_hash().unwrap());
     let bin = env!("CARGO_BIN_EXE_barchain");
     let out = std::process::Command::new(bin).args(["sweep", with.to_str().unwrap(), "--backend", "cpu", "--quiet"]).current_dir(dir.path()).output().expect("runs");
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("gradients"), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(std::fs::read_dir(dir.path()).unwrap().all(|e| e.unwrap().path().extension().is_none_or(|x| x != "csv")), "nothing written");
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("with.csv")).expect("dataset");
+    let header = csv.lines().next().unwrap();
+    assert!(header.ends_with(
+        ",backend,d_flutter_speed_m_s/d_structure.GJ,d_flutter_frequency_hz/d_structure.GJ,d_divergence_speed_m_s/d_structure.GJ,\
+         d_flutter_speed_m_s/d_structure.mass+structure.inertia,d_flutter_frequency_hz/d_structure.mass+structure.inertia,\
+         d_divergence_speed_m_s/d_structure.mass+structure.inertia"
+    ), "{header}");
     let bad = write("bad.toml", "gradients = [\"structure.nope\"]");
     let out = std::process::Command::new(bin).args(["sweep", bad.to_str().unwrap(), "--backend", "cpu", "--quiet"]).current_dir(dir.path()).output().expect("runs");
     assert_eq!(out.status.code(), Some(2));

@@ -16,6 +16,7 @@ pub mod report;
 pub mod section;
 pub mod statics;
 pub mod structure;
+pub mod study;
 pub mod sweep;
 pub mod wing;
 

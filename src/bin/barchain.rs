@@ -4,6 +4,7 @@ use barchain::case::Case;
 use barchain::report;
 use barchain::flutter::{analyse, Stability};
 use barchain::structure::{BarChain, ModeSolver, Modes};
+use barchain::study::parse_speeds;
 use barchain::{Error, Wing};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -186,27 +187,13 @@ impl CaseArgs {
     }
 }
 
-fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
-    let bad = |why: &str| Error::Usage(format!("--speeds `{text}`: {why} (expected FROM:TO:STEP in m/s, e.g. 1:300:1)"));
-    let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not numbers"))?;
-    let [from, to, step] = parts[..] else { return Err(bad("need three numbers")) };
-    barchain::case::validate_speeds("--speeds", from, to, step).map_err(|(_, v, why)| bad(&format!("{v}: {why}")))?;
-    Ok(speed_grid(from.max(1e-3), to, step))
-}
-
-/// `from, from + step, …` up to and including `to` (within a rounding tolerance).
-fn speed_grid(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let count = ((to - from) / step + 1e-9).floor() as usize + 1;
-    (0..count).map(|i| from + i as f64 * step).collect()
-}
-
 fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
     outputs::check_table_and_plot(("--locus", &args.locus), &args.plot, &args.case.case)?;
     let case = args.case.load()?;
     let theory = static_section::theory_of(args.aero);
     let method = static_section::method_of(args.method, args.flow)?;
     let wing = Wing::build(&case, theory)?;
-    let speeds = static_section::flutter_speeds(&args.speeds, &case, &wing.model)?;
+    let speeds = barchain::study::flutter_speeds(args.speeds.as_deref(), &case, &wing.model)?;
     if args.quasi_linear || args.alpha.is_some() {
         if args.gradient.is_some() {
             return Err(Error::Usage("--gradient is for the linear analysis; it cannot be combined with --quasi-linear/--alpha".into()));
@@ -214,7 +201,7 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
         return static_section::quasi_linear_command(&args, &case, &wing, method, &speeds);
     }
     let mut result = analyse(&wing.model, method, &speeds)?;
-    outputs::check_finite_result(&wing.modes.info, &result)?;
+    barchain::study::check_finite_result(&wing.modes.info, &result)?;
     if args.check_modes {
         barchain::case::validate_work(speeds.len(), 2 * case.analysis.modes).map_err(|e| Error::Usage(format!("--check-modes: {e}")))?;
         let mut doubled = case.clone();
@@ -236,7 +223,7 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
     let names = (format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase());
     if args.json {
         let names = [names.0.clone(), names.1.clone(), names.2.clone()];
-        let rep = static_section::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source, gradient.as_ref())?;
+        let rep = barchain::study::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source, gradient.as_ref())?;
         println!("{rep}");
     } else {
         println!("{} — {}, {} flow, {} method, {} segments, {} modes ({})", case.name, names.0, names.1, names.2,
@@ -274,7 +261,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             let solver = if dense { ModeSolver::Dense } else { ModeSolver::Banded };
             let modes = Modes::compute(&chain, case.analysis.modes, solver)?;
-            outputs::check_finite_modes(&modes.info)?;
+            barchain::study::check_finite_modes(&modes.info)?;
             if json {
                 let rep = report::ModesReport {
                     case: &case.name,

@@ -1,10 +1,7 @@
 //! Checks of what the command line writes: the output files (`--locus`, `--csv`, `--plot`)
 //! before anything is computed (a bad output path is bad input, exit 2, found in milliseconds;
-//! an input file is never written over), and the results before they are printed (no NaN or ∞
-//! at exit 0).
+//! an input file is never written over). The results are checked by `barchain::study`.
 
-use barchain::flutter::Stability;
-use barchain::structure::ModeInfo;
 use barchain::Error;
 use std::path::Path;
 
@@ -41,16 +38,4 @@ pub(crate) fn check_table_and_plot(table: (&str, &Option<std::path::PathBuf>), p
         check_output_file("--plot", path, &["svg", "png"], input)?;
     }
     Ok(())
-}
-
-/// Refuses modes with a non-finite frequency or bending fraction.
-pub(crate) fn check_finite_modes(modes: &[ModeInfo]) -> Result<(), Error> {
-    barchain::ensure_finite("a natural mode", modes.iter().flat_map(|m| [m.frequency_hz, m.bending_fraction]))
-}
-
-/// Refuses a stability result (and its modes) with a non-finite crossing or divergence speed.
-pub(crate) fn check_finite_result(modes: &[ModeInfo], result: &Stability) -> Result<(), Error> {
-    check_finite_modes(modes)?;
-    barchain::ensure_finite("a flutter crossing", result.crossings.iter().flat_map(|c| [c.speed_m_s, c.frequency_hz, c.reduced_frequency]))?;
-    barchain::ensure_finite("the divergence speed", result.divergence_m_s)
 }

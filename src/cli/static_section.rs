@@ -3,10 +3,11 @@
 //! `barchain::statics` and `barchain::section`. A child module of the CLI, so it reuses its
 //! case/speed arguments and helpers.
 
-use super::{parse_speeds, speed_grid, AeroArg, CaseArgs, FlowArg, FlutterArgs, MethodArg};
+use super::{parse_speeds, AeroArg, CaseArgs, FlowArg, FlutterArgs, MethodArg};
 use barchain::aero::StripTheory;
 use barchain::case::Case;
-use barchain::flutter::{analyse, divergence_speed, Method, Stability};
+use barchain::flutter::{analyse, Method, Stability};
+use barchain::study::{flutter_report_json, flutter_speeds};
 use barchain::section::{TypicalSection, DEFAULT_SPAN_FRACTION};
 use barchain::statics::{quasi_linear_flutter, static_response_plot, QuasiLinear, QuasiLinearOptions, StaticProblem, StaticResponse};
 use barchain::{report, Error, Wing};
@@ -222,9 +223,9 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
     let method = method_of(args.method, args.flow)?;
     let tuned = TypicalSection::from_case(&case, args.at)?;
     let (model, modes, scaling) = tuned.section.modal_model(&case, theory)?;
-    let speeds = flutter_speeds(&args.speeds, &case, &model)?;
+    let speeds = flutter_speeds(args.speeds.as_deref(), &case, &model)?;
     let result = analyse(&model, method, &speeds)?;
-    super::outputs::check_finite_result(&modes.info, &result)?;
+    barchain::study::check_finite_result(&modes.info, &result)?;
     write_locus_and_plot(&args.locus, &args.plot, &format!("{} — typical section at {:.0} % span", case.name, 100.0 * args.at), &result)?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     if args.json {
@@ -247,27 +248,6 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
     }
 }
 
-/// `--speeds`, else the case's `analysis.speeds`, else 1 : (2 × divergence or 400) : 1 m/s.
-pub(super) fn flutter_speeds(text: &Option<String>, case: &Case, model: &barchain::flutter::ModalModel) -> Result<Vec<f64>, Error> {
-    let speeds = match (text, case.analysis.speeds) {
-        (Some(text), _) => parse_speeds(text)?,
-        (None, Some(r)) => speed_grid(r.from.max(1e-3), r.to, r.step),
-        (None, None) => {
-            let divergence = divergence_speed(model)?;
-            let top = divergence.map_or(400.0, |u| (2.0 * u).ceil());
-            if top.is_nan() || top > barchain::case::MAX_SPEEDS as f64 {
-                return Err(Error::Usage(format!(
-                    "the default speed grid 1 : 2 × divergence ({:.4e} m/s) : 1 m/s would hold {top:.4e} speeds, more than the {} allowed: give --speeds FROM:TO:STEP (or analysis.speeds) for this case",
-                    divergence.unwrap_or(f64::NAN), barchain::case::MAX_SPEEDS
-                )));
-            }
-            speed_grid(1.0, top, 1.0)
-        }
-    };
-    barchain::case::validate_work(speeds.len(), case.analysis.modes).map_err(Error::Usage)?;
-    Ok(speeds)
-}
-
 fn write_locus_and_plot(locus: &Option<PathBuf>, plot: &Option<PathBuf>, title: &str, result: &Stability) -> Result<(), Error> {
     if let Some(path) = locus {
         let text = report::locus_csv(&result.locus).map_err(|e| output_error(path)(e.to_string()))?;
@@ -277,33 +257,6 @@ fn write_locus_and_plot(locus: &Option<PathBuf>, plot: &Option<PathBuf>, title: 
         report::plot::root_locus(path, title, result).map_err(output_error(path))?;
     }
     Ok(())
-}
-
-pub(super) fn flutter_report_json(
-    case: &Case,
-    names: &[String; 3],
-    modes: &[barchain::structure::ModeInfo],
-    result: &Stability,
-    kappa_source: &str,
-    gradient: Option<&barchain::gradient::Gradients>,
-) -> Result<Value, Error> {
-    let rep = report::FlutterReport {
-        case: &case.name,
-        aero: &names[0],
-        flow: &names[1],
-        method: &names[2],
-        modes,
-        flutter: result.flutter(),
-        crossings: &result.crossings,
-        divergence: result.divergence_m_s.map(|speed_m_s| report::DivergenceReport { speed_m_s }),
-        subcritical_damping_ratio: result.subcritical_damping_ratio,
-        warnings: &result.warnings,
-        kappa_source,
-        gradient,
-        gradient_nonsmooth: gradient.map(|g| g.nonsmooth.as_slice()),
-        version: barchain::VERSION,
-    };
-    serde_json::to_value(&rep).map_err(|e| Error::Output(e.to_string()))
 }
 
 /// `barchain flutter --alpha DEG --quasi-linear` (§N, §V row V9).
@@ -331,7 +284,7 @@ pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing,
     write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
     let stability = &result.stability;
-    super::outputs::check_finite_result(&wing.modes.info, stability)?;
+    barchain::study::check_finite_result(&wing.modes.info, stability)?;
     if args.json {
         let mut value = flutter_report_json(case, &names, &wing.modes.info, stability, &wing.scaling.source, None)?;
         let tips: Vec<Value> = result

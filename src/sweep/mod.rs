@@ -15,6 +15,7 @@ pub mod engine;
 pub mod manifest;
 pub mod merge;
 pub mod plot;
+pub mod run;
 pub mod screen;
 pub mod slurm;
 pub mod spec;

@@ -3,9 +3,22 @@
 //! divergence speed), the finiteness checks of a result, and the `flutter --json` object.
 
 use crate::case::Case;
-use crate::flutter::{divergence_speed, ModalModel, Stability};
+use crate::flutter::{divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::structure::ModeInfo;
 use crate::{report, Error};
+
+/// The stability method for a flow: `pk` (unsteady) or `p` (SQU) by default; `ss` is unsteady only.
+pub fn method_for(method: Option<Method>, flow: Flow) -> Result<Method, Error> {
+    match (method, flow) {
+        (None | Some(Method::Pk), Flow::Unsteady) => Ok(Method::Pk),
+        (None | Some(Method::P), Flow::Squ) => Ok(Method::P),
+        (Some(Method::Ss), Flow::Unsteady) => Ok(Method::Ss),
+        (Some(Method::P), Flow::Unsteady) => Err(Error::Usage(
+            "--method p is the SQU p method: use --flow squ, or --method ss for the unsteady lag-state p method".into(),
+        )),
+        (Some(_), Flow::Squ) => Err(Error::Usage("--flow squ is solved by --method p only".into())),
+    }
+}
 
 /// Parses `FROM:TO:STEP` (m/s) into the speed grid, refusing what [`crate::case::validate_speeds`] refuses.
 pub fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {

@@ -6,7 +6,7 @@
 use super::{parse_speeds, AeroArg, CaseArgs, FlowArg, FlutterArgs, MethodArg};
 use barchain::aero::StripTheory;
 use barchain::case::Case;
-use barchain::flutter::{analyse, Method, Stability};
+use barchain::flutter::{analyse, Flow, Method, Stability};
 use barchain::study::{flutter_report_json, flutter_speeds};
 use barchain::section::{TypicalSection, DEFAULT_SPAN_FRACTION};
 use barchain::statics::{quasi_linear_flutter, static_response_plot, QuasiLinear, QuasiLinearOptions, StaticProblem, StaticResponse};
@@ -80,17 +80,14 @@ pub(super) fn theory_of(aero: AeroArg) -> StripTheory {
     }
 }
 
-/// The stability method for a flow: `pk` (unsteady) or `p` (SQU) by default; `ss` is unsteady only.
+/// The stability method for a flow ([`barchain::study::method_for`]).
 pub(super) fn method_of(method: Option<MethodArg>, flow: FlowArg) -> Result<Method, Error> {
-    match (method, flow) {
-        (None | Some(MethodArg::Pk), FlowArg::Unsteady) => Ok(Method::Pk),
-        (None | Some(MethodArg::P), FlowArg::Squ) => Ok(Method::P),
-        (Some(MethodArg::Ss), FlowArg::Unsteady) => Ok(Method::Ss),
-        (Some(MethodArg::P), FlowArg::Unsteady) => Err(Error::Usage(
-            "--method p is the SQU p method: use --flow squ, or --method ss for the unsteady lag-state p method".into(),
-        )),
-        (Some(_), FlowArg::Squ) => Err(Error::Usage("--flow squ is solved by --method p only".into())),
-    }
+    let method = method.map(|m| match m {
+        MethodArg::Pk => Method::Pk,
+        MethodArg::P => Method::P,
+        MethodArg::Ss => Method::Ss,
+    });
+    barchain::study::method_for(method, if flow == FlowArg::Squ { Flow::Squ } else { Flow::Unsteady })
 }
 
 fn output_error(path: &Path) -> impl Fn(String) -> Error + '_ {

@@ -98,12 +98,15 @@ class FlutterComponent(om.ExplicitComponent):
         outputs["divergence_speed"] = result.divergence.speed_m_s
 
     def compute_partials(self, inputs, partials) -> None:
+        if self.options["partials"] == "fd":
+            return  # OpenMDAO differences compute() itself
         result = self._analyse(inputs)
         for name, field in self._fields.items():
             sensitivity = result.gradient[field]
-            # Per unit of the field; a scale factor x on base b gives b × d/dfield, and a group's
-            # derivative is already per unit relative change (= per unit factor).
-            chain = 1.0 if "+" in field else (self._base[name][0] if self.options["scaled"] else 1.0)
+            # Per unit of the field: a factor x on the base value b gives b × d/dfield. A group's
+            # derivative is per unit relative change of its current values (x b), i.e. x × d/dx.
+            x = float(inputs[name][0])
+            chain = 1.0 / x if "+" in field else (self._base[name][0] if self.options["scaled"] else 1.0)
             for output, (attribute, _) in OUTPUTS.items():
                 value = getattr(sensitivity, attribute)
                 if value is None:

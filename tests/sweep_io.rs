@@ -271,7 +271,7 @@ fn dataset_cells_follow_the_contract() {
         header.join(","),
         "design,structure.EI,structure.mass,structure.inertia,flutter_speed_m_s,\
          flutter_frequency_hz,flutter_reduced_frequency,flutter_mode,crossings,first_offset_m_s,\
-         divergence_speed_m_s,subcritical_damping_ratio,flags,backend"
+         divergence_speed_m_s,subcritical_damping_ratio,status,backend"
     );
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
     let designs = designs(&spec);
@@ -302,7 +302,7 @@ fn dataset_cells_follow_the_contract() {
         } else {
             ""
         };
-        assert_eq!(cell("flags"), flags);
+        assert_eq!(cell("status"), flags);
         assert_eq!(
             cell("backend"),
             if want.design % 2 == 0 { "gpu" } else { "cpu" }
@@ -390,7 +390,7 @@ fn merge_reports_missing_designs_and_refuses_bad_parts() {
 
     let text = String::from_utf8(read(&copy))
         .expect("utf8")
-        .replacen("flags", "remarks", 1);
+        .replacen("status", "remarks", 1);
     std::fs::write(&copy, text).expect("rewrite");
     let header = merge(&[c, copy], &dir.path().join("h.csv"), allow).expect_err("header");
     assert!(header.to_string().contains("header"), "{header}");

@@ -29,6 +29,16 @@ fn py_err(e: Error) -> PyErr {
     }
 }
 
+/// `value` without its `null`s (unset optional case fields): TOML has no null.
+fn without_nulls(value: serde_json::Value) -> serde_json::Value {
+    use serde_json::Value;
+    match value {
+        Value::Object(map) => Value::Object(map.into_iter().filter(|(_, v)| !v.is_null()).map(|(k, v)| (k, without_nulls(v))).collect()),
+        Value::Array(items) => Value::Array(items.into_iter().map(without_nulls).collect()),
+        other => other,
+    }
+}
+
 fn to_py(py: Python<'_>, value: &serde_json::Value) -> PyResult<PyObject> {
     let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok(py.import_bound("json")?.call_method1("loads", (text,))?.unbind())
@@ -53,7 +63,8 @@ impl Case_ {
     #[staticmethod]
     fn from_dict(py: Python<'_>, data: &Bound<'_, PyDict>) -> PyResult<Self> {
         let text: String = py.import_bound("json")?.call_method1("dumps", (data,))?.extract()?;
-        let value: toml::Value = serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("case dict: {e}")))?;
+        let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| PyValueError::new_err(format!("case dict: {e}")))?;
+        let value: toml::Value = serde_json::from_value(without_nulls(json)).map_err(|e| PyValueError::new_err(format!("case dict: {e}")))?;
         let toml_text = toml::to_string(&value).map_err(|e| PyValueError::new_err(format!("case dict: {e}")))?;
         Case::parse(&toml_text, &PathBuf::from("<dict>")).map(|case| Case_ { case }).map_err(|e| py_err(e.into()))
     }
@@ -84,9 +95,9 @@ impl Case_ {
         self.case.field_paths()
     }
 
-    /// The case as a dict shaped like the TOML file.
+    /// The case as a dict shaped like the TOML file (unset optional fields left out).
     fn to_dict(&self, py: Python<'_>) -> PyResult<PyObject> {
-        to_py(py, &serde_json::to_value(&self.case).map_err(|e| PyRuntimeError::new_err(e.to_string()))?)
+        to_py(py, &without_nulls(serde_json::to_value(&self.case).map_err(|e| PyRuntimeError::new_err(e.to_string()))?))
     }
 
     /// The case's name.

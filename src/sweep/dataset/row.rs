@@ -1,4 +1,5 @@
-//! One dataset row: the result columns, the flags and backends, and the one CSV dialect.
+//! One dataset row: the result columns, the flags (the `status` column) and backends, and the
+//! one CSV dialect.
 
 use std::path::Path;
 
@@ -16,11 +17,11 @@ pub const RESULT_COLUMNS: [&str; 10] = [
     "first_offset_m_s",
     "divergence_speed_m_s",
     "subcritical_damping_ratio",
-    "flags",
+    "status",
     "backend",
 ];
 
-/// A remark on how a design's result was obtained; written as `;`-joined snake_case names.
+/// A remark on how a design's result was obtained; the `status` column holds them as `;`-joined snake_case names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Flag {
@@ -42,7 +43,7 @@ pub enum Flag {
 }
 
 impl Flag {
-    /// The name written in the `flags` column.
+    /// The name written in the `status` column.
     pub fn as_str(self) -> &'static str {
         match self {
             Flag::Refined => "refined",

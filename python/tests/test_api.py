@@ -102,8 +102,9 @@ def test_bad_input_is_a_value_error_with_the_cli_message(goland, call, message):
 
 
 def test_the_gil_is_released_during_an_analysis(goland):
+    # The dense O(n³) modes of 400 segments: about half a second of one native call.
     fine = goland.with_values({"analysis.segments": 400})
-    worker = threading.Thread(target=lambda: barchain.flutter(fine, speeds="1:400:0.25"))
+    worker = threading.Thread(target=lambda: barchain.modes(fine, dense=True))
     started = time.perf_counter()
     worker.start()
     ticks = 0

@@ -26,7 +26,7 @@ MARGIN = 1.15
 
 def build_problem(case: barchain.Case, design_speed_m_s: float, speeds: str = "40:300:4") -> om.Problem:
     """The optimisation problem (not yet set up)."""
-    prob = om.Problem()
+    prob = om.Problem(reports=False)
     model = prob.model
     model.add_subsystem(
         "mass_scale",

@@ -1,5 +1,9 @@
+import os
 import pathlib
 import sys
+
+# OpenMDAO writes HTML reports into the working directory unless told not to.
+os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 import pytest
 

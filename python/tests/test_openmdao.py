@@ -16,7 +16,7 @@ def coarse(goland):
 
 
 def test_check_partials_analytic_against_central_differences(coarse):
-    prob = om.Problem()
+    prob = om.Problem(reports=False)
     fields = {"s_GJ": "structure.GJ", "s_m": "structure.mass+structure.inertia"}
     prob.model.add_subsystem("f", FlutterComponent(case=coarse, fields=fields, scaled=True, speeds="40:300:4"))
     prob.model.add_subsystem("g", FlutterComponent(case=coarse, fields=["structure.x_cg"], speeds="40:300:4"))
@@ -45,7 +45,7 @@ def test_check_partials_analytic_against_central_differences(coarse):
 
 
 def test_fd_partials_option_declares_finite_differences(coarse):
-    prob = om.Problem()
+    prob = om.Problem(reports=False)
     prob.model.add_subsystem("f", FlutterComponent(case=coarse, fields=["structure.GJ"], speeds="40:300:4", partials="fd"))
     prob.setup()
     prob.run_model()

@@ -14,7 +14,7 @@ import pandas as pd
 from . import _barchain
 
 
-def _progress_bar(total_hint: Optional[int]) -> Optional[Callable[[int, int], None]]:
+def _progress_bar() -> Optional[Callable[[int, int], None]]:
     """A tqdm bar (the notebook one under Jupyter) fed by ``(done, total)``, or None without tqdm."""
     try:
         from tqdm.auto import tqdm
@@ -82,7 +82,10 @@ def sweep(
     progress: a tqdm bar when tqdm is installed (``True``), none (``False``), or a callable
     ``(done, total)``. Ctrl-C (KeyboardInterrupt) stops the run; chunks written stay written.
     """
-    callback = (_progress_bar(None) if progress is True else None) if not callable(progress) else progress
+    if callable(progress):
+        callback: Optional[Callable[[int, int], None]] = progress
+    else:
+        callback = _progress_bar() if progress else None
     with tempfile.TemporaryDirectory(prefix="barchain-sweep-") as scratch:
         if isinstance(spec, dict):
             spec_path = Path(scratch) / "spec.toml"

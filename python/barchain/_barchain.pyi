@@ -39,4 +39,5 @@ def sweep(
     resume: bool = False,
     force: bool = False,
     progress: Optional[Callable[[int, int], None]] = None,
+    plot: bool = False,
 ) -> Optional[Dict[str, Any]]: ...

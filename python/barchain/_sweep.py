@@ -69,6 +69,7 @@ def sweep(
     resume: bool = False,
     force: bool = False,
     progress: Union[bool, Callable[[int, int], None]] = True,
+    plot: bool = False,
 ) -> Union[pd.DataFrame, Path]:
     """Runs a sweep as ``barchain sweep`` does.
 
@@ -80,7 +81,10 @@ def sweep(
     manifest (``OUT.manifest.json``) and sidecars are written there (never over an existing
     dataset unless ``force``; ``resume`` continues an interrupted run) and ``out`` is returned.
     progress: a tqdm bar when tqdm is installed (``True``), none (``False``), or a callable
-    ``(done, total)``. Ctrl-C (KeyboardInterrupt) stops the run; chunks written stay written.
+    ``(done, total)``; an exception it raises stops the run and is raised again, as Ctrl-C's
+    KeyboardInterrupt is (the chunk being evaluated is lost, chunks written stay written and
+    ``resume=True`` completes them).
+    plot: with ``out``, also draw the CLI's summary plot beside the dataset.
     """
     if callable(progress):
         callback: Optional[Callable[[int, int], None]] = progress
@@ -93,7 +97,7 @@ def sweep(
         else:
             spec_path = Path(spec)
         target = Path(out) if out is not None else Path(scratch) / "dataset.csv"
-        manifest = _barchain.sweep(str(spec_path), str(target), backend, chunk, resume, force, callback)
+        manifest = _barchain.sweep(str(spec_path), str(target), backend, chunk, resume, force, callback, plot and out is not None)
         if out is not None:
             return target
         frame = pd.read_csv(target, keep_default_na=True)

@@ -222,9 +222,10 @@ fn flutter(
 /// Runs the sweep `spec` into the dataset `out` (as `barchain sweep`); calls `progress(done,
 /// total)` after each chunk (a Python exception there, e.g. KeyboardInterrupt, stops the run
 /// with the chunks written kept). Returns the manifest as a dict, `None` when `resume` found
-/// the dataset already complete.
+/// the dataset already complete. `plot` draws the summary plot as the CLI does.
 #[pyfunction]
-#[pyo3(signature = (spec, out, backend="auto", chunk=256, resume=false, force=false, progress=None))]
+#[pyo3(signature = (spec, out, backend="auto", chunk=256, resume=false, force=false, progress=None, plot=false))]
+#[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
     spec: PathBuf,
@@ -234,6 +235,7 @@ fn sweep(
     resume: bool,
     force: bool,
     progress: Option<PyObject>,
+    plot: bool,
 ) -> PyResult<Option<PyObject>> {
     let choice = match backend {
         "auto" => BackendChoice::Auto,
@@ -241,11 +243,13 @@ fn sweep(
         "cpu" => BackendChoice::Cpu,
         _ => return Err(PyValueError::new_err(format!("backend = {backend:?}: use \"auto\", \"gpu\" or \"cpu\""))),
     };
+    // The Python exception that stopped the run, raised again as itself.
+    let stopped: std::sync::Mutex<Option<PyErr>> = std::sync::Mutex::new(None);
     let outcome = py
         .allow_threads(|| {
             let parsed = SweepSpec::load(&spec)?;
             let mode = WriteMode { resume, force, inputs: vec![spec.clone(), parsed.case_path().to_path_buf()] };
-            let run = SweepRun { spec: spec.clone(), out, shard: Shard::WHOLE, mode, options: RunOptions { chunk_size: chunk, quiet: true } };
+            let run = SweepRun { spec: spec.clone(), out: out.clone(), shard: Shard::WHOLE, mode, options: RunOptions { chunk_size: chunk, quiet: true } };
             let on_chunk = |done: usize, total: usize| {
                 Python::with_gil(|py| {
                     py.check_signals()?;
@@ -254,11 +258,19 @@ fn sweep(
                         None => Ok(()),
                     }
                 })
-                .map_err(|e: PyErr| SweepError::Evaluator { message: format!("stopped by Python: {e}") })
+                .map_err(|e: PyErr| {
+                    let message = format!("stopped by Python: {e}");
+                    *stopped.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                    SweepError::Evaluator { message }
+                })
             };
-            run_spec(&run, &parsed, choice, on_chunk)
+            let outcome = run_spec(&run, &parsed, choice, on_chunk)?;
+            if plot && outcome.manifest.is_some() {
+                barchain::sweep::write_summary_plot(&out, &parsed)?;
+            }
+            Ok::<_, Error>(outcome)
         })
-        .map_err(py_err)?;
+        .map_err(|e| stopped.lock().unwrap_or_else(|p| p.into_inner()).take().unwrap_or_else(|| py_err(e)))?;
     outcome
         .manifest
         .map(|m| to_py(py, &serde_json::to_value(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?))

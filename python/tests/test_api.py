@@ -150,6 +150,26 @@ def test_sweep_writes_a_dataset_and_never_over_one(root, tmp_path):
     assert len(pd.read_csv(out)) == 8
 
 
+def test_an_exception_in_progress_stops_the_sweep_and_keeps_the_chunks(root, tmp_path):
+    class Stop(Exception):
+        pass
+
+    def stop_after_first(done, total):
+        if done >= 8:  # the second chunk: it is lost, as the chunk in flight of a killed run
+            raise Stop("enough")
+
+    out = tmp_path / "stopped.csv"
+    with pytest.raises(Stop):
+        barchain.sweep(_spec(root, 12), backend="cpu", out=out, chunk=4, progress=stop_after_first)
+    assert not out.exists() and out.with_name("stopped.csv.partial").exists()
+    # The interrupted run resumes to the same dataset an uninterrupted one writes.
+    barchain.sweep(_spec(root, 12), backend="cpu", out=out, chunk=4, resume=True, plot=True)
+    whole = barchain.sweep(_spec(root, 12), backend="cpu", progress=False)
+    resumed = pd.read_csv(out)
+    pd.testing.assert_frame_equal(resumed, whole)
+    assert out.with_suffix(".svg").exists()
+
+
 def test_sweep_bad_spec_is_a_value_error(root):
     spec = _spec(root)
     spec["samples"] = 0

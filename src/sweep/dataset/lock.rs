@@ -107,18 +107,27 @@ fn same_file(file: &File, path: &Path) -> bool {
     }
 }
 
-/// The holder's pid as its lock file says (it may still be writing it: wait a moment).
+/// The holder's pid as its lock file says. It may still be writing it over the pid of a killed
+/// earlier holder: a pid that names no running process is read again a moment later.
 fn holder_of(path: &Path) -> String {
-    for _ in 0..20 {
+    for _ in 0..50 {
         let mut text = String::new();
         if let Ok(mut file) = File::open(path) {
             if file.read_to_string(&mut text).is_ok() {
                 if let Ok(pid) = text.trim().parse::<u32>() {
-                    return format!("pid {pid}");
+                    if running(pid) {
+                        return format!("pid {pid}");
+                    }
                 }
             }
         }
         std::thread::sleep(Duration::from_millis(10));
     }
     "a process whose pid is not recorded".to_string()
+}
+
+/// Whether `pid` names a running process (always assumed where `/proc` cannot tell).
+fn running(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    !proc.is_dir() || proc.join(pid.to_string()).exists()
 }

@@ -22,7 +22,7 @@ mod vector;
 use nalgebra::{Complex, DMatrix};
 use thiserror::Error;
 
-pub use vector::{eigenvector, eigenvector_pair};
+pub use vector::{eigenvector, HessenbergVectors};
 
 /// Why an eigenvalue computation failed.
 #[derive(Clone, Debug, Error, PartialEq)]

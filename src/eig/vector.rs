@@ -25,17 +25,52 @@ const RESIDUAL_TOL: f64 = 1e-6;
 /// residual `1e-6 ‖A‖₁` within the step cap (i.e. `lambda` is not an eigenvalue of `a`).
 pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
     let (lu, norm) = factor(a, lambda)?;
-    iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))
+    let a = a.map(|x| Complex::new(x, 0.0));
+    iterate(&lu, norm, |v| residual(&a, lambda, v, false), |v| lu.solve(v)).map(fix_phase)
 }
 
-/// The right eigenvector `v` of `a` for `lambda` and the right eigenvector `u` of `aᵀ` for the
-/// same `lambda` (the conjugate of the left eigenvector: `uᵀ a = λ uᵀ`), from one factorisation
-/// of `a − λ I`, as in [`eigenvector`]. The left one is `None` when it does not converge.
-pub fn eigenvector_pair(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
-    let (lu, norm) = factor(a, lambda)?;
-    let right = iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))?;
-    let left = iterate(&lu, norm, |v| residual(a, lambda, v, true), |v| lu.solve_transposed(v));
-    Some((right, left))
+/// A matrix reduced once to upper Hessenberg form `H = Qᴴ A Q` (`Q` unitary), so that each
+/// eigenvector costs `O(n²)` instead of a dense `O(n³)` factorisation: `A − λI` becomes
+/// `Q (H − λI) Qᴴ`, whose LU has one subdiagonal (LAPACK `hsein`'s route). Same start vectors,
+/// pivot floor, step cap and residual test (`‖·‖₂` is unitarily invariant) as [`eigenvector`],
+/// with `‖A‖₁` of the original matrix in the tolerances.
+pub struct HessenbergVectors {
+    q: DMatrix<Complex<f64>>,
+    h: DMatrix<Complex<f64>>,
+    norm: f64,
+}
+
+impl HessenbergVectors {
+    /// Reduces a real square matrix; `None` for a non-square, empty or non-finite one.
+    pub fn new(a: &DMatrix<f64>) -> Option<Self> {
+        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        let complexify = |m: DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
+        Some(HessenbergVectors { q: complexify(q), h: complexify(h), norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())) })
+    }
+
+    /// The right eigenvector `v` of `A` for `lambda` and the right eigenvector `u` of `Aᵀ` for
+    /// the same `lambda` (the conjugate of the left eigenvector: `uᵀ A = λ uᵀ`), from one
+    /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
+    /// does not converge; the left one is `None` alone when only it does not.
+    pub fn pair(&self, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
+        if !lambda.re.is_finite() || !lambda.im.is_finite() {
+            return None;
+        }
+        let norm = self.norm.max(lambda.norm());
+        let lu = ShiftedLu::new(&self.h, lambda, f64::EPSILON * norm);
+        let right = iterate(&lu, norm, |y| residual(&self.h, lambda, y, false), |y| lu.solve(y))?;
+        // Aᵀ = Q̄ Hᵀ Qᵀ: the left vector of A is Q̄ times that of H (Q is real here, Q̄ = Q).
+        let left = iterate(&lu, norm, |w| residual(&self.h, lambda, w, true), |w| lu.solve_transposed(w));
+        Some((fix_phase(&self.q * right), left.map(|w| fix_phase(&self.q * w))))
+    }
+}
+
+/// `max(‖A‖₁, …)` from the column sums, at least the smallest positive f64.
+fn one_norm(column_sums: impl Iterator<Item = f64>) -> f64 {
+    column_sums.fold(0.0, f64::max).max(f64::MIN_POSITIVE)
 }
 
 /// `A − λ I` factored, with the norm `max(‖A‖₁, |λ|)` that scales the tolerances.
@@ -47,14 +82,12 @@ fn factor(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
     if a.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let norm = (0..n)
-        .map(|j| a.column(j).iter().map(|v| v.abs()).sum::<f64>())
-        .fold(lambda.norm(), f64::max)
-        .max(f64::MIN_POSITIVE);
-    Some((ShiftedLu::new(a, lambda, f64::EPSILON * norm), norm))
+    let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())).max(lambda.norm());
+    Some((ShiftedLu::new(&a.map(|x| Complex::new(x, 0.0)), lambda, f64::EPSILON * norm), norm))
 }
 
-/// Inverse iteration with `solve` from each start vector until `residual` is small.
+/// Inverse iteration with `solve` from each start vector until `residual` is small (unit
+/// 2-norm, phase not fixed).
 fn iterate(
     lu: &ShiftedLu,
     norm: f64,
@@ -71,15 +104,15 @@ fn iterate(
             }
             v = w / Complex::new(w_norm, 0.0);
             if residual(&v) <= RESIDUAL_TOL * norm {
-                return Some(fix_phase(v));
+                return Some(v);
             }
         }
     }
     None
 }
 
-/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for a real `A` and a complex `v`.
-fn residual(a: &DMatrix<f64>, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
+/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`).
+fn residual(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
     let n = a.nrows();
     (0..n)
         .map(|i| {
@@ -122,12 +155,14 @@ struct ShiftedLu {
 }
 
 impl ShiftedLu {
-    fn new(a: &DMatrix<f64>, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
+    /// Factors `A − λI`; rows with an exact zero below the pivot are skipped, so a Hessenberg
+    /// `A` costs `O(n²)`.
+    fn new(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
         let n = a.nrows();
         let mut lu: Vec<Complex<f64>> = (0..n * n)
             .map(|k| {
                 let (i, j) = (k / n, k % n);
-                Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) }
+                a[(i, j)] - if i == j { lambda } else { Complex::new(0.0, 0.0) }
             })
             .collect();
         let mut perm: Vec<usize> = (0..n).collect();
@@ -145,6 +180,9 @@ impl ShiftedLu {
             }
             let pivot = lu[k * n + k];
             for i in k + 1..n {
+                if lu[i * n + k] == Complex::new(0.0, 0.0) {
+                    continue;
+                }
                 let l = lu[i * n + k] / pivot;
                 lu[i * n + k] = l;
                 for j in k + 1..n {

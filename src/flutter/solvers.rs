@@ -41,8 +41,9 @@ fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative:
     let n = model.n_modes();
     let tol = model.oscillatory_threshold_rad_s();
     let mut roots = Vec::new();
+    let vectors = crate::eig::HessenbergVectors::new(&a).ok_or(FlutterError::SingularMass)?;
     for s in real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol) {
-        let (v, u) = crate::eig::eigenvector_pair(&a, s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
+        let (v, u) = vectors.pair(s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
         let slope = u.and_then(|u| {
             let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);
             let slope = num[(0, 0)] / den[(0, 0)];

@@ -51,18 +51,41 @@ impl HessenbergVectors {
         Some(HessenbergVectors { q: complexify(q), h: complexify(h), norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())) })
     }
 
-    /// The right eigenvector `v` of `A` for `lambda` and the right eigenvector `u` of `Aᵀ` for
-    /// the same `lambda` (the conjugate of the left eigenvector: `uᵀ A = λ uᵀ`), from one
-    /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
-    /// does not converge; the left one is `None` alone when only it does not.
-    pub fn pair(&self, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
+    /// Reduces a complex square matrix (right eigenvectors only); `None` as for [`Self::new`].
+    pub fn complex(a: &DMatrix<Complex<f64>>) -> Option<Self> {
+        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+            return None;
+        }
+        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        Some(HessenbergVectors { q, h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
+    }
+
+    /// The right eigenvector of `A` for `lambda`, normalised as in [`eigenvector`]; `None`
+    /// when it does not converge.
+    pub fn right(&self, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+        let (lu, norm) = self.factor(lambda)?;
+        let right = iterate(&lu, norm, |y| residual(&self.h, lambda, y, false), |y| lu.solve(y))?;
+        Some(fix_phase(&self.q * right))
+    }
+
+    /// `H − λI` factored, with the tolerance scale `max(‖A‖₁, |λ|)`.
+    fn factor(&self, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
         if !lambda.re.is_finite() || !lambda.im.is_finite() {
             return None;
         }
         let norm = self.norm.max(lambda.norm());
-        let lu = ShiftedLu::new(&self.h, lambda, f64::EPSILON * norm);
+        Some((ShiftedLu::new(&self.h, lambda, f64::EPSILON * norm), norm))
+    }
+
+    /// The right eigenvector `v` of `A` for `lambda` and the right eigenvector `u` of `Aᵀ` for
+    /// the same `lambda` (the conjugate of the left eigenvector: `uᵀ A = λ uᵀ`), from one
+    /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
+    /// does not converge; the left one is `None` alone when only it does not.
+    /// (For a real `A`, made by [`Self::new`].)
+    pub fn pair(&self, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
+        let (lu, norm) = self.factor(lambda)?;
         let right = iterate(&lu, norm, |y| residual(&self.h, lambda, y, false), |y| lu.solve(y))?;
-        // Aᵀ = Q̄ Hᵀ Qᵀ: the left vector of A is Q̄ times that of H (Q is real here, Q̄ = Q).
+        // Aᵀ = Q Hᵀ Qᵀ for a real Q: the left vector of A is Q times that of H.
         let left = iterate(&lu, norm, |w| residual(&self.h, lambda, w, true), |w| lu.solve_transposed(w));
         Some((fix_phase(&self.q * right), left.map(|w| fix_phase(&self.q * w))))
     }

@@ -138,7 +138,7 @@ pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Sta
     let core = Core { labels: &model.labels, reference_chord_m: model.reference_chord_m, divergence_m_s: divergence_speed(model)? };
     let mut out = core.assess(&state_space, structural_roots(model), speeds)?;
     if method == Method::Pk {
-        core.use_pk_locus(&mut out, &PK { model }, structural_roots(model), speeds)?;
+        core.use_pk_locus(&mut out, &PK::new(model), structural_roots(model), speeds)?;
     }
     Ok(out)
 }

@@ -11,15 +11,6 @@ pub type C64 = Complex<f64>;
 /// Iteration cap of the Schur decomposition (QR sweeps).
 const MAX_SCHUR_ITERATIONS: usize = 2_000;
 
-/// An eigenvalue with its right eigenvector.
-#[derive(Clone, Debug)]
-pub struct EigenPair {
-    /// Eigenvalue `s` [1/s].
-    pub value: C64,
-    /// Right eigenvector, unit 2-norm.
-    pub vector: DVector<C64>,
-}
-
 /// A real matrix as complex.
 pub fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
     a.map(|x| C64::new(x, 0.0))
@@ -64,12 +55,6 @@ pub fn eigenvector(a: &DMatrix<C64>, lambda: C64) -> DVector<C64> {
         }
     }
     v
-}
-
-/// Eigenpairs of a small complex matrix for the eigenvalues with `Im λ > min_imag` only (the
-/// trackable oscillatory roots; the vectors are the expensive part).
-pub fn eigenpairs_above(a: &DMatrix<C64>, values: Vec<C64>, min_imag: f64) -> Vec<EigenPair> {
-    values.into_iter().filter(|v| v.im > min_imag).map(|value| EigenPair { value, vector: eigenvector(a, value) }).collect()
 }
 
 /// Modal assurance criterion `|aᴴb|² / ((aᴴa)(bᴴb))` (§F5).

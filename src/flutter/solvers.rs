@@ -1,8 +1,8 @@
 //! Branch solvers: the state-space "p" method (SQU companion §F2, lag states §F4) and the
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
-use super::eigen::{complexify, eigenpairs_above, eigenvalues, eigenvector, real_eigenvalues, C64};
-use super::track::{assign_exclusive, best_match, BranchSolver, Extremes, Root};
+use super::eigen::{complexify, eigenvalues, eigenvector, real_eigenvalues, C64};
+use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
@@ -111,6 +111,9 @@ impl BranchSolver for StateSpace<'_> {
 pub struct PK<'a> {
     /// The model.
     pub model: &'a ModalModel,
+    /// `M_s⁻¹`, `K_s`, `M_0`, `C_1`, `C_1^c`, `K_2^c` and `M_s⁻¹ C_s` as complex matrices
+    /// (`None` for a singular `M_s`).
+    matrices: Option<[DMatrix<C64>; 7]>,
 }
 
 /// Secant iterations per p-k point.
@@ -118,51 +121,57 @@ const MAX_PK_ITERATIONS: usize = 60;
 /// Convergence of the p-k frequency: `|Δω| < 1e-9 ω`.
 const PK_TOLERANCE: f64 = 1e-9;
 
-impl PK<'_> {
+impl<'a> PK<'a> {
+    /// A p-k solver for one model (its matrices made complex once).
+    pub fn new(model: &'a ModalModel) -> Self {
+        let matrices = model.structural_mass.clone().try_inverse().map(|minv| {
+            let minv = complexify(&minv);
+            let damping = &minv * complexify(&model.structural_damping);
+            let m = model;
+            [minv, complexify(&m.structural_stiffness), complexify(&m.aero_mass), complexify(&m.aero_damping), complexify(&m.circulatory_damping), complexify(&m.circulatory_stiffness), damping]
+        });
+        PK { model, matrices }
+    }
+
     /// `M_s⁻¹ (K_s − Q(iω))` at speed `U` for harmonic aero at frequency `ω`, with
     /// `Q = −ω² M_0 + iω U (C_1 + C(ik) C_1^c) + U² C(ik) K_2^c` (§F3).
     fn harmonic_stiffness(&self, speed_m_s: f64, omega: f64) -> Option<DMatrix<C64>> {
-        let m = self.model;
+        let [minv, ks, m0, c1, c1c, k2c, _] = self.matrices.as_ref()?;
         let u = speed_m_s;
-        let k = omega * m.reference_chord_m / (2.0 * u);
-        let c = m.lift_deficiency.at_reduced_frequency(k);
+        let k = omega * self.model.reference_chord_m / (2.0 * u);
+        let c = self.model.lift_deficiency.at_reduced_frequency(k);
         let iw = C64::new(0.0, omega);
-        let q = complexify(&m.aero_mass) * C64::new(-omega * omega, 0.0)
-            + (complexify(&m.aero_damping) + complexify(&m.circulatory_damping) * c) * (iw * u)
-            + complexify(&m.circulatory_stiffness) * (c * u * u);
-        let minv = complexify(&m.structural_mass.clone().try_inverse()?);
-        Some(minv * (complexify(&m.structural_stiffness) - q))
+        let q = m0 * C64::new(-omega * omega, 0.0) + (c1 + c1c * c) * (iw * u) + k2c * (c * u * u);
+        Some(minv * (ks - q))
     }
 
-    /// Roots `s` (with `Im s > 0`) and shapes of `[M_s s² + C_s s + K_s − Q(iω)] q = 0`.
+    /// The root of `[M_s s² + C_s s + K_s − Q(iω)] q = 0` (with `Im s > 0`) that continues
+    /// `seed` for aero frozen at `ω` ([`best_match_nearest`]: shapes only for the near roots).
     /// Without structural damping this is `s² = −μ` for the eigenvalues `μ` of the `n_r × n_r`
     /// matrix `M_s⁻¹(K_s − Q)`; with damping, the `2n_r` companion form.
-    fn roots(&self, speed_m_s: f64, omega: f64) -> Result<Vec<Root>, FlutterError> {
+    fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let kq = self.harmonic_stiffness(speed_m_s, omega).ok_or(FlutterError::SingularMass)?;
         let n = self.model.n_modes();
-        if self.model.structural_damping.iter().all(|&c| c == 0.0) {
-            let mus = eigenvalues(&kq)?;
-            return Ok(mus
-                .into_iter()
-                .map(|mu| Root { s: C64::new(0.0, 1.0) * mu.sqrt(), shape: eigenvector(&kq, mu), slope: None })
-                .filter(|r| r.s.im > 0.0)
-                .collect());
-        }
-        let minv = complexify(&self.model.structural_mass.clone().try_inverse().ok_or(FlutterError::SingularMass)?);
-        let mut a = DMatrix::zeros(2 * n, 2 * n);
-        a.view_mut((0, n), (n, n)).fill_with_identity();
-        a.view_mut((n, 0), (n, n)).copy_from(&(-kq));
-        a.view_mut((n, n), (n, n)).copy_from(&(-minv * complexify(&self.model.structural_damping)));
-        Ok(eigenpairs_above(&a, eigenvalues(&a)?, 0.0)
-            .into_iter()
-            .map(|p| Root { s: p.value, shape: p.vector.rows(0, n).into_owned(), slope: None })
-            .collect())
-    }
-
-    /// The root continuing `seed` for aero frozen at `ω`.
-    fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
-        let roots = self.roots(speed_m_s, omega)?;
-        Ok(best_match(seed, &roots).map(|(i, amb)| (roots[i].clone(), amb)))
+        let (a, values) = if self.model.structural_damping.iter().all(|&c| c == 0.0) {
+            let values: Vec<C64> = eigenvalues(&kq)?.into_iter().map(|mu| C64::new(0.0, 1.0) * mu.sqrt()).filter(|s| s.im > 0.0).collect();
+            (kq, values)
+        } else {
+            let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[6];
+            let mut a = DMatrix::zeros(2 * n, 2 * n);
+            a.view_mut((0, n), (n, n)).fill_with_identity();
+            a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));
+            a.view_mut((n, n), (n, n)).copy_from(&(-damping));
+            let values = eigenvalues(&a)?.into_iter().filter(|s| s.im > 0.0).collect();
+            (a, values)
+        };
+        let undamped = a.nrows() == n;
+        let vectors = crate::eig::HessenbergVectors::complex(&a);
+        best_match_nearest(seed, &values, |s| {
+            // The undamped roots are `s = i√μ`: the vector is that of `μ = −s²`.
+            let lambda = if undamped { -s * s } else { s };
+            let v = vectors.as_ref().and_then(|h| h.right(lambda)).unwrap_or_else(|| eigenvector(&a, lambda));
+            Ok(v.rows(0, n).into_owned())
+        })
     }
 }
 

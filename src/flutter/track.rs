@@ -113,6 +113,32 @@ pub fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
     Some((best.0, ambiguous))
 }
 
+/// [`best_match`] over candidate eigenvalues whose shapes are made on demand, nearest first: a
+/// candidate whose score could not come within [`AMBIGUITY_MARGIN`] of the best so far (its
+/// MAC taken as 1) is never shaped, so the choice and the flag are those of `best_match` over
+/// all of them, at the cost of the few near ones.
+pub fn best_match_nearest<E>(
+    seed: &Root,
+    values: &[C64],
+    mut shape: impl FnMut(C64) -> Result<DVector<C64>, E>,
+) -> Result<Option<(Root, bool)>, E> {
+    let scale = seed.s.norm().max(1e-12);
+    let bound = |s: C64| 1.0 + 1e-12 - 0.25 * ((s - seed.s).norm() / scale).min(1.0);
+    let mut order: Vec<C64> = values.to_vec();
+    order.sort_by(|a, b| (a - seed.s).norm().total_cmp(&(b - seed.s).norm()));
+    let mut shaped: Vec<Root> = Vec::new();
+    let mut best = f64::NEG_INFINITY;
+    for s in order {
+        if bound(s) < best - AMBIGUITY_MARGIN {
+            break;
+        }
+        let root = Root { s, shape: shape(s)?, slope: None };
+        best = best.max(pairing_score(seed, &root));
+        shaped.push(root);
+    }
+    Ok(best_match(seed, &shaped).map(|(i, amb)| (shaped.swap_remove(i), amb)))
+}
+
 /// Iteration cap of the crossing refinement.
 const MAX_REFINE: usize = 200;
 

@@ -235,7 +235,7 @@ impl BranchSolver for QuasiLinearSolver<'_, '_> {
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, Error> {
         let m = self.ql.model_at(speed_m_s)?;
         Ok(match self.method {
-            Method::Pk => PK { model: &m.model }.follow(speed_m_s, seed)?,
+            Method::Pk => PK::new(&m.model).follow(speed_m_s, seed)?,
             _ => StateSpace::new(&m.model, self.method.flow()).follow(speed_m_s, seed)?,
         })
     }
@@ -243,7 +243,7 @@ impl BranchSolver for QuasiLinearSolver<'_, '_> {
     fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, Error> {
         let m = self.ql.model_at(speed_m_s)?;
         Ok(match self.method {
-            Method::Pk => PK { model: &m.model }.follow_all(speed_m_s, seeds)?,
+            Method::Pk => PK::new(&m.model).follow_all(speed_m_s, seeds)?,
             _ => StateSpace::new(&m.model, self.method.flow()).follow_all(speed_m_s, seeds)?,
         })
     }

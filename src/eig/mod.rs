@@ -15,6 +15,7 @@
 //! range (it works for any `n`, with `O(n³)` cost).
 
 mod balance;
+mod complex_qr;
 mod francis;
 mod hessenberg;
 mod vector;
@@ -22,6 +23,7 @@ mod vector;
 use nalgebra::{Complex, DMatrix};
 use thiserror::Error;
 
+pub use complex_qr::hessenberg_eigenvalues;
 pub use vector::{eigenvector, HessenbergVectors};
 
 /// Why an eigenvalue computation failed.

@@ -60,6 +60,12 @@ impl HessenbergVectors {
         Some(HessenbergVectors { q, h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
     }
 
+    /// Every eigenvalue of `A` (complex Hessenberg QR, [`super::hessenberg_eigenvalues`]);
+    /// `None` when more than `max_iterations` QR steps are needed.
+    pub fn eigenvalues(&self, max_iterations: usize) -> Option<Vec<Complex<f64>>> {
+        super::hessenberg_eigenvalues(&mut self.h.clone(), max_iterations)
+    }
+
     /// The right eigenvector of `A` for `lambda`, normalised as in [`eigenvector`]; `None`
     /// when it does not converge.
     pub fn right(&self, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {

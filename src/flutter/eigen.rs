@@ -1,27 +1,16 @@
-//! Small complex eigenproblems of the single-analysis solvers: eigenvalues from nalgebra's
-//! complex Schur form with an iteration cap (never the uncapped `Schur::new`), eigenvectors by
-//! inverse iteration, and the modal assurance criterion (§F5).
+//! Small eigenproblems of the single-analysis solvers: real eigenvalues from [`crate::eig`],
+//! a dense complex inverse-iteration eigenvector (the p-k fallback when the Hessenberg one of
+//! [`crate::eig::HessenbergVectors`] does not converge), and the modal assurance criterion (§F5).
 
 use super::FlutterError;
-use nalgebra::{Complex, DMatrix, DVector, Schur};
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// Complex f64.
 pub type C64 = Complex<f64>;
 
-/// Iteration cap of the Schur decomposition (QR sweeps).
-const MAX_SCHUR_ITERATIONS: usize = 2_000;
-
 /// A real matrix as complex.
 pub fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
     a.map(|x| C64::new(x, 0.0))
-}
-
-/// Eigenvalues of a small complex matrix (capped complex Schur).
-pub fn eigenvalues(a: &DMatrix<C64>) -> Result<Vec<C64>, FlutterError> {
-    let schur = Schur::try_new(a.clone(), 1e-14, MAX_SCHUR_ITERATIONS)
-        .ok_or(FlutterError::NotConverged { what: "complex Schur decomposition", iterations: MAX_SCHUR_ITERATIONS })?;
-    let (_, t) = schur.unpack();
-    Ok((0..t.nrows()).map(|i| t[(i, i)]).collect())
 }
 
 /// Eigenvalues of a small real matrix by barchain's capped balancing + Hessenberg + Francis

@@ -1,7 +1,7 @@
 //! Branch solvers: the state-space "p" method (SQU companion §F2, lag states §F4) and the
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
-use super::eigen::{complexify, eigenvalues, eigenvector, real_eigenvalues, C64};
+use super::eigen::{complexify, eigenvector, real_eigenvalues, C64};
 use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
@@ -152,25 +152,27 @@ impl<'a> PK<'a> {
     fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let kq = self.harmonic_stiffness(speed_m_s, omega).ok_or(FlutterError::SingularMass)?;
         let n = self.model.n_modes();
-        let (a, values) = if self.model.structural_damping.iter().all(|&c| c == 0.0) {
-            let values: Vec<C64> = eigenvalues(&kq)?.into_iter().map(|mu| C64::new(0.0, 1.0) * mu.sqrt()).filter(|s| s.im > 0.0).collect();
-            (kq, values)
+        let a = if self.model.structural_damping.iter().all(|&c| c == 0.0) {
+            kq
         } else {
             let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[6];
             let mut a = DMatrix::zeros(2 * n, 2 * n);
             a.view_mut((0, n), (n, n)).fill_with_identity();
             a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));
             a.view_mut((n, n), (n, n)).copy_from(&(-damping));
-            let values = eigenvalues(&a)?.into_iter().filter(|s| s.im > 0.0).collect();
-            (a, values)
+            a
         };
         let undamped = a.nrows() == n;
-        let vectors = crate::eig::HessenbergVectors::complex(&a);
+        let cap = crate::eig::max_sweeps(a.nrows());
+        let not_converged = || FlutterError::NotConverged { what: "complex Hessenberg QR", iterations: cap };
+        let vectors = crate::eig::HessenbergVectors::complex(&a).ok_or_else(not_converged)?;
+        let values = vectors.eigenvalues(cap).ok_or_else(not_converged)?.into_iter();
+        // The undamped roots are `s = i√μ`.
+        let values: Vec<C64> = if undamped { values.map(|mu| C64::new(0.0, 1.0) * mu.sqrt()).collect() } else { values.collect() };
+        let values: Vec<C64> = values.into_iter().filter(|s| s.im > 0.0).collect();
         best_match_nearest(seed, &values, |s| {
-            // The undamped roots are `s = i√μ`: the vector is that of `μ = −s²`.
             let lambda = if undamped { -s * s } else { s };
-            let v = vectors.as_ref().and_then(|h| h.right(lambda)).unwrap_or_else(|| eigenvector(&a, lambda));
-            Ok(v.rows(0, n).into_owned())
+            Ok(vectors.right(lambda).unwrap_or_else(|| eigenvector(&a, lambda)).rows(0, n).into_owned())
         })
     }
 }

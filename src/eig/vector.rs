@@ -26,7 +26,7 @@ const RESIDUAL_TOL: f64 = 1e-6;
 pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
     let (lu, norm) = factor(a, lambda)?;
     let a = a.map(|x| Complex::new(x, 0.0));
-    iterate(&lu, norm, |v| residual(&a, lambda, v, false), |v| lu.solve(v)).map(fix_phase)
+    iterate(&lu, norm, |v| residual(&a, a.nrows(), lambda, v, false), |v| lu.solve(v)).map(fix_phase)
 }
 
 /// A matrix reduced once to upper Hessenberg form `H = Qᴴ A Q` (`Q` unitary), so that each
@@ -70,7 +70,7 @@ impl HessenbergVectors {
     /// when it does not converge.
     pub fn right(&self, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
         let (lu, norm) = self.factor(lambda)?;
-        let right = iterate(&lu, norm, |y| residual(&self.h, lambda, y, false), |y| lu.solve(y))?;
+        let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
         Some(fix_phase(&self.q * right))
     }
 
@@ -80,7 +80,7 @@ impl HessenbergVectors {
             return None;
         }
         let norm = self.norm.max(lambda.norm());
-        Some((ShiftedLu::new(&self.h, lambda, f64::EPSILON * norm), norm))
+        Some((ShiftedLu::new(&self.h, 1, lambda, f64::EPSILON * norm), norm))
     }
 
     /// The right eigenvector `v` of `A` for `lambda` and the right eigenvector `u` of `Aᵀ` for
@@ -90,9 +90,9 @@ impl HessenbergVectors {
     /// (For a real `A`, made by [`Self::new`].)
     pub fn pair(&self, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
         let (lu, norm) = self.factor(lambda)?;
-        let right = iterate(&lu, norm, |y| residual(&self.h, lambda, y, false), |y| lu.solve(y))?;
+        let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
         // Aᵀ = Q Hᵀ Qᵀ for a real Q: the left vector of A is Q times that of H.
-        let left = iterate(&lu, norm, |w| residual(&self.h, lambda, w, true), |w| lu.solve_transposed(w));
+        let left = iterate(&lu, norm, |w| residual(&self.h, 1, lambda, w, true), |w| lu.solve_transposed(w));
         Some((fix_phase(&self.q * right), left.map(|w| fix_phase(&self.q * w))))
     }
 }
@@ -112,7 +112,7 @@ fn factor(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
         return None;
     }
     let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())).max(lambda.norm());
-    Some((ShiftedLu::new(&a.map(|x| Complex::new(x, 0.0)), lambda, f64::EPSILON * norm), norm))
+    Some((ShiftedLu::new(&a.map(|x| Complex::new(x, 0.0)), n, lambda, f64::EPSILON * norm), norm))
 }
 
 /// Inverse iteration with `solve` from each start vector until `residual` is small (unit
@@ -140,14 +140,20 @@ fn iterate(
     None
 }
 
-/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`).
-fn residual(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
+/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for an `A` with `lower` nonzero subdiagonals.
+fn residual(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
     let n = a.nrows();
     (0..n)
         .map(|i| {
             let mut sum = -lambda * v[i];
-            for j in 0..n {
-                sum += v[j] * if transposed { a[(j, i)] } else { a[(i, j)] };
+            if transposed {
+                for j in 0..n.min(i + lower + 1) {
+                    sum += v[j] * a[(j, i)];
+                }
+            } else {
+                for j in i.saturating_sub(lower)..n {
+                    sum += v[j] * a[(i, j)];
+                }
             }
             sum.norm_sqr()
         })
@@ -184,9 +190,10 @@ struct ShiftedLu {
 }
 
 impl ShiftedLu {
-    /// Factors `A − λI`; rows with an exact zero below the pivot are skipped, so a Hessenberg
-    /// `A` costs `O(n²)`.
-    fn new(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
+    /// Factors `A − λI` for an `A` with `lower` nonzero subdiagonals (1: Hessenberg, `O(n²)`;
+    /// `n`: dense). Partial pivoting keeps the band: only rows `k..=k + lower` can hold a
+    /// nonzero in column `k` at step `k`.
+    fn new(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
         let n = a.nrows();
         let mut lu: Vec<Complex<f64>> = (0..n * n)
             .map(|k| {
@@ -196,8 +203,8 @@ impl ShiftedLu {
             .collect();
         let mut perm: Vec<usize> = (0..n).collect();
         for k in 0..n {
-            let pivot_row =
-                (k..n).max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
+            let rows = k..n.min(k + lower + 1);
+            let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
             if pivot_row != k {
                 for j in 0..n {
                     lu.swap(k * n + j, pivot_row * n + j);
@@ -208,10 +215,7 @@ impl ShiftedLu {
                 lu[k * n + k] = Complex::new(tiny_pivot, 0.0);
             }
             let pivot = lu[k * n + k];
-            for i in k + 1..n {
-                if lu[i * n + k] == Complex::new(0.0, 0.0) {
-                    continue;
-                }
+            for i in rows.skip(1) {
                 let l = lu[i * n + k] / pivot;
                 lu[i * n + k] = l;
                 for j in k + 1..n {

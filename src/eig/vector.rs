@@ -195,12 +195,11 @@ impl ShiftedLu {
     /// nonzero in column `k` at step `k`.
     fn new(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
         let n = a.nrows();
-        let mut lu: Vec<Complex<f64>> = (0..n * n)
-            .map(|k| {
-                let (i, j) = (k / n, k % n);
-                a[(i, j)] - if i == j { lambda } else { Complex::new(0.0, 0.0) }
-            })
-            .collect();
+        // nalgebra is column-major: the transpose's storage is the row-major buffer.
+        let mut lu: Vec<Complex<f64>> = a.transpose().as_slice().to_vec();
+        for i in 0..n {
+            lu[i * n + i] -= lambda;
+        }
         let mut perm: Vec<usize> = (0..n).collect();
         for k in 0..n {
             let rows = k..n.min(k + lower + 1);

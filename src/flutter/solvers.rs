@@ -111,9 +111,9 @@ impl BranchSolver for StateSpace<'_> {
 pub struct PK<'a> {
     /// The model.
     pub model: &'a ModalModel,
-    /// `M_s⁻¹`, `K_s`, `M_0`, `C_1`, `C_1^c`, `K_2^c` and `M_s⁻¹ C_s` as complex matrices
+    /// `M_s⁻¹` times `K_s`, `M_0`, `C_1`, `C_1^c`, `K_2^c` and `C_s`, as complex matrices
     /// (`None` for a singular `M_s`).
-    matrices: Option<[DMatrix<C64>; 7]>,
+    matrices: Option<[DMatrix<C64>; 6]>,
 }
 
 /// Secant iterations per p-k point.
@@ -125,10 +125,9 @@ impl<'a> PK<'a> {
     /// A p-k solver for one model (its matrices made complex once).
     pub fn new(model: &'a ModalModel) -> Self {
         let matrices = model.structural_mass.clone().try_inverse().map(|minv| {
-            let minv = complexify(&minv);
-            let damping = &minv * complexify(&model.structural_damping);
             let m = model;
-            [minv, complexify(&m.structural_stiffness), complexify(&m.aero_mass), complexify(&m.aero_damping), complexify(&m.circulatory_damping), complexify(&m.circulatory_stiffness), damping]
+            [&m.structural_stiffness, &m.aero_mass, &m.aero_damping, &m.circulatory_damping, &m.circulatory_stiffness, &m.structural_damping]
+                .map(|x| complexify(&(&minv * x)))
         });
         PK { model, matrices }
     }
@@ -136,13 +135,15 @@ impl<'a> PK<'a> {
     /// `M_s⁻¹ (K_s − Q(iω))` at speed `U` for harmonic aero at frequency `ω`, with
     /// `Q = −ω² M_0 + iω U (C_1 + C(ik) C_1^c) + U² C(ik) K_2^c` (§F3).
     fn harmonic_stiffness(&self, speed_m_s: f64, omega: f64) -> Option<DMatrix<C64>> {
-        let [minv, ks, m0, c1, c1c, k2c, _] = self.matrices.as_ref()?;
+        let [ks, m0, c1, c1c, k2c, _] = self.matrices.as_ref()?;
         let u = speed_m_s;
         let k = omega * self.model.reference_chord_m / (2.0 * u);
         let c = self.model.lift_deficiency.at_reduced_frequency(k);
         let iw = C64::new(0.0, omega);
-        let q = m0 * C64::new(-omega * omega, 0.0) + (c1 + c1c * c) * (iw * u) + k2c * (c * u * u);
-        Some(minv * (ks - q))
+        let (w2, c1_gain, c1c_gain, k2c_gain) = (C64::new(omega * omega, 0.0), iw * u, iw * u * c, c * u * u);
+        Some(DMatrix::from_fn(ks.nrows(), ks.ncols(), |i, j| {
+            ks[(i, j)] + m0[(i, j)] * w2 - c1[(i, j)] * c1_gain - c1c[(i, j)] * c1c_gain - k2c[(i, j)] * k2c_gain
+        }))
     }
 
     /// The root of `[M_s s² + C_s s + K_s − Q(iω)] q = 0` (with `Im s > 0`) that continues
@@ -155,7 +156,7 @@ impl<'a> PK<'a> {
         let a = if self.model.structural_damping.iter().all(|&c| c == 0.0) {
             kq
         } else {
-            let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[6];
+            let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[5];
             let mut a = DMatrix::zeros(2 * n, 2 * n);
             a.view_mut((0, n), (n, n)).fill_with_identity();
             a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));

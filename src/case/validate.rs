@@ -231,10 +231,13 @@ pub fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<()
     Ok(())
 }
 
-/// Bound on `speeds × modes⁴` of one stability analysis: the p-k and lag-state solvers' time
-/// grows with about the fourth power of the modes; 1.2·10⁷ is about 10 s on one core (3 modes:
-/// the full [`MAX_SPEEDS`]; 10 modes: 1 200 speeds; 20 modes: 75).
-pub const MAX_STABILITY_WORK: f64 = 1.2e7;
+/// Bound on `speeds × modes⁴` of one stability analysis. Measured on Goland p-k (README
+/// benchmarks, `benches/flutter_modes.rs`): the time grows like `modes^2.6` from 10 to 20 modes
+/// (it grew like `modes^3` before the Hessenberg eigenvectors), so `modes⁴` is conservative at
+/// many modes. 4.8·10⁷ admits 20 modes × 300 speeds (≈ 2 s on one core of the 2-core dev VM) and
+/// 10 modes × 4 800 speeds (≈ 6 s); the longest it admits are 6 modes × 37 000 speeds (≈ 12 s)
+/// and 3 modes × the full [`MAX_SPEEDS`] (≈ 4 s now, 15 s before).
+pub const MAX_STABILITY_WORK: f64 = 4.8e7;
 
 /// Check that `speeds` speeds with `modes` retained modes are within [`MAX_SPEEDS`] and
 /// [`MAX_STABILITY_WORK`]; on failure says what is allowed.

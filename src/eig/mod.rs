@@ -8,8 +8,12 @@
 //!    capped at [`max_sweeps`]`(n) = 30 n` sweeps in total; hitting the cap is an error, never a
 //!    hang (nalgebra's `Schur::new` has no such cap — never use it on user data).
 //!
-//! Right eigenvectors for a known eigenvalue come from complex inverse iteration
-//! ([`eigenvector`]), which the p-k solver uses for MAC tracking (§F5).
+//! Right eigenvectors for a known eigenvalue come from complex inverse iteration: dense
+//! ([`eigenvector`]) or, for many eigenvalues of one matrix, on its Hessenberg form
+//! ([`HessenbergVectors`], `O(n²)` per vector, left vectors too) — what the lag-state and p-k
+//! solvers use for MAC tracking and `ds/dU` (§F5). Complex matrices (p-k, §F3) get their
+//! eigenvalues from the same Hessenberg form by a shifted complex QR
+//! ([`hessenberg_eigenvalues`]).
 //!
 //! The p-method state matrices of §F2/§F4 are 6×6 … 24×24; the kernel is written for that size
 //! range (it works for any `n`, with `O(n³)` cost).

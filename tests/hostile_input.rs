@@ -68,7 +68,7 @@ fn mode_counts_past_what_solves_well_are_refused_with_the_allowed_range() {
 
 #[test]
 fn stability_work_is_bounded_by_speeds_times_modes() {
-    refused(&["flutter", "cases/goland.toml", "--modes", "20"], &["504 speeds with 20 modes", "at most 75 speeds"]);
+    refused(&["flutter", "cases/goland.toml", "--modes", "20"], &["504 speeds with 20 modes", "at most 300 speeds"]);
     refused(&["flutter", "cases/goland.toml", "--speeds", "1:300:0.001"], &["--speeds", "at most 100000 speeds"]);
     refused(&["modes", "cases/goland.toml", "--dense", "--segments", "5000"], &["--dense", "at most 1000"]);
     refused(&["flutter", "cases/goland.toml", "--alpha", "1", "--quasi-linear", "--speeds", "1:400:0.01"], &["--quasi-linear", "at most 8000"]);

@@ -7,6 +7,9 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
+/// A complex eigenvector.
+type Vector = DVector<Complex<f64>>;
+
 /// Inverse-iteration steps per start vector (one or two are normally enough).
 const MAX_STEPS: usize = 4;
 /// Start vectors tried before giving up.
@@ -88,7 +91,7 @@ impl HessenbergVectors {
     /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
     /// does not converge; the left one is `None` alone when only it does not.
     /// (For a real `A`, made by [`Self::new`].)
-    pub fn pair(&self, lambda: Complex<f64>) -> Option<(DVector<Complex<f64>>, Option<DVector<Complex<f64>>>)> {
+    pub fn pair(&self, lambda: Complex<f64>) -> Option<(Vector, Option<Vector>)> {
         let (lu, norm) = self.factor(lambda)?;
         let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
         // Aᵀ = Q Hᵀ Qᵀ for a real Q: the left vector of A is Q times that of H.

@@ -28,17 +28,81 @@ const RESIDUAL_TOL: f64 = 1e-6;
 /// residual `1e-6 ‖A‖₁` within the step cap (i.e. `lambda` is not an eigenvalue of `a`).
 pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
     let (lu, norm) = factor(a, lambda)?;
-    iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))
+    let a = a.map(|x| Complex::new(x, 0.0));
+    iterate(&lu, norm, |v| residual(&a, a.nrows(), lambda, v, false), |v| lu.solve(v)).map(fix_phase)
 }
 
-/// The right eigenvector `v` of `a` for `lambda` and the right eigenvector `u` of `aᵀ` for the
-/// same `lambda` (the conjugate of the left eigenvector: `uᵀ a = λ uᵀ`), from one factorisation
-/// of `a − λ I`, as in [`eigenvector`]. The left one is `None` when it does not converge.
-pub fn eigenvector_pair(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(Vector, Option<Vector>)> {
-    let (lu, norm) = factor(a, lambda)?;
-    let right = iterate(&lu, norm, |v| residual(a, lambda, v, false), |v| lu.solve(v))?;
-    let left = iterate(&lu, norm, |v| residual(a, lambda, v, true), |v| lu.solve_transposed(v));
-    Some((right, left))
+/// A matrix reduced once to upper Hessenberg form `H = Qᴴ A Q` (`Q` unitary), so that each
+/// eigenvector costs `O(n²)` instead of a dense `O(n³)` factorisation: `A − λI` becomes
+/// `Q (H − λI) Qᴴ`, whose LU has one subdiagonal (LAPACK `hsein`'s route). Same start vectors,
+/// pivot floor, step cap and residual test (`‖·‖₂` is unitarily invariant) as [`eigenvector`],
+/// with `‖A‖₁` of the original matrix in the tolerances.
+pub struct HessenbergVectors {
+    q: DMatrix<Complex<f64>>,
+    h: DMatrix<Complex<f64>>,
+    norm: f64,
+}
+
+impl HessenbergVectors {
+    /// Reduces a real square matrix; `None` for a non-square, empty or non-finite one.
+    pub fn new(a: &DMatrix<f64>) -> Option<Self> {
+        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        let complexify = |m: DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
+        Some(HessenbergVectors { q: complexify(q), h: complexify(h), norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())) })
+    }
+
+    /// Reduces a complex square matrix (right eigenvectors only); `None` as for [`Self::new`].
+    pub fn complex(a: &DMatrix<Complex<f64>>) -> Option<Self> {
+        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+            return None;
+        }
+        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        Some(HessenbergVectors { q, h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
+    }
+
+    /// Every eigenvalue of `A` (complex Hessenberg QR, [`super::hessenberg_eigenvalues`]);
+    /// `None` when more than `max_iterations` QR steps are needed.
+    pub fn eigenvalues(&self, max_iterations: usize) -> Option<Vec<Complex<f64>>> {
+        super::hessenberg_eigenvalues(&mut self.h.clone(), max_iterations)
+    }
+
+    /// The right eigenvector of `A` for `lambda`, normalised as in [`eigenvector`]; `None`
+    /// when it does not converge.
+    pub fn right(&self, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+        let (lu, norm) = self.factor(lambda)?;
+        let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
+        Some(fix_phase(&self.q * right))
+    }
+
+    /// `H − λI` factored, with the tolerance scale `max(‖A‖₁, |λ|)`.
+    fn factor(&self, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
+        if !lambda.re.is_finite() || !lambda.im.is_finite() {
+            return None;
+        }
+        let norm = self.norm.max(lambda.norm());
+        Some((ShiftedLu::new(&self.h, 1, lambda, f64::EPSILON * norm), norm))
+    }
+
+    /// The right eigenvector `v` of `A` for `lambda` and the right eigenvector `u` of `Aᵀ` for
+    /// the same `lambda` (the conjugate of the left eigenvector: `uᵀ A = λ uᵀ`), from one
+    /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
+    /// does not converge; the left one is `None` alone when only it does not.
+    /// (For a real `A`, made by [`Self::new`].)
+    pub fn pair(&self, lambda: Complex<f64>) -> Option<(Vector, Option<Vector>)> {
+        let (lu, norm) = self.factor(lambda)?;
+        let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
+        // Aᵀ = Q Hᵀ Qᵀ for a real Q: the left vector of A is Q times that of H.
+        let left = iterate(&lu, norm, |w| residual(&self.h, 1, lambda, w, true), |w| lu.solve_transposed(w));
+        Some((fix_phase(&self.q * right), left.map(|w| fix_phase(&self.q * w))))
+    }
+}
+
+/// `max(‖A‖₁, …)` from the column sums, at least the smallest positive f64.
+fn one_norm(column_sums: impl Iterator<Item = f64>) -> f64 {
+    column_sums.fold(0.0, f64::max).max(f64::MIN_POSITIVE)
 }
 
 /// `A − λ I` factored, with the norm `max(‖A‖₁, |λ|)` that scales the tolerances.
@@ -50,14 +114,12 @@ fn factor(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
     if a.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let norm = (0..n)
-        .map(|j| a.column(j).iter().map(|v| v.abs()).sum::<f64>())
-        .fold(lambda.norm(), f64::max)
-        .max(f64::MIN_POSITIVE);
-    Some((ShiftedLu::new(a, lambda, f64::EPSILON * norm), norm))
+    let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())).max(lambda.norm());
+    Some((ShiftedLu::new(&a.map(|x| Complex::new(x, 0.0)), n, lambda, f64::EPSILON * norm), norm))
 }
 
-/// Inverse iteration with `solve` from each start vector until `residual` is small.
+/// Inverse iteration with `solve` from each start vector until `residual` is small (unit
+/// 2-norm, phase not fixed).
 fn iterate(
     lu: &ShiftedLu,
     norm: f64,
@@ -74,21 +136,27 @@ fn iterate(
             }
             v = w / Complex::new(w_norm, 0.0);
             if residual(&v) <= RESIDUAL_TOL * norm {
-                return Some(fix_phase(v));
+                return Some(v);
             }
         }
     }
     None
 }
 
-/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for a real `A` and a complex `v`.
-fn residual(a: &DMatrix<f64>, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
+/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for an `A` with `lower` nonzero subdiagonals.
+fn residual(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
     let n = a.nrows();
     (0..n)
         .map(|i| {
             let mut sum = -lambda * v[i];
-            for j in 0..n {
-                sum += v[j] * if transposed { a[(j, i)] } else { a[(i, j)] };
+            if transposed {
+                for j in 0..n.min(i + lower + 1) {
+                    sum += v[j] * a[(j, i)];
+                }
+            } else {
+                for j in i.saturating_sub(lower)..n {
+                    sum += v[j] * a[(i, j)];
+                }
             }
             sum.norm_sqr()
         })
@@ -125,18 +193,20 @@ struct ShiftedLu {
 }
 
 impl ShiftedLu {
-    fn new(a: &DMatrix<f64>, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
+    /// Factors `A − λI` for an `A` with `lower` nonzero subdiagonals (1: Hessenberg, `O(n²)`;
+    /// `n`: dense). Partial pivoting keeps the band: only rows `k..=k + lower` can hold a
+    /// nonzero in column `k` at step `k`.
+    fn new(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
         let n = a.nrows();
-        let mut lu: Vec<Complex<f64>> = (0..n * n)
-            .map(|k| {
-                let (i, j) = (k / n, k % n);
-                Complex::new(a[(i, j)], 0.0) - if i == j { lambda } else { Complex::new(0.0, 0.0) }
-            })
-            .collect();
+        // nalgebra is column-major: the transpose's storage is the row-major buffer.
+        let mut lu: Vec<Complex<f64>> = a.transpose().as_slice().to_vec();
+        for i in 0..n {
+            lu[i * n + i] -= lambda;
+        }
         let mut perm: Vec<usize> = (0..n).collect();
         for k in 0..n {
-            let pivot_row =
-                (k..n).max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
+            let rows = k..n.min(k + lower + 1);
+            let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
             if pivot_row != k {
                 for j in 0..n {
                     lu.swap(k * n + j, pivot_row * n + j);
@@ -147,7 +217,7 @@ impl ShiftedLu {
                 lu[k * n + k] = Complex::new(tiny_pivot, 0.0);
             }
             let pivot = lu[k * n + k];
-            for i in k + 1..n {
+            for i in rows.skip(1) {
                 let l = lu[i * n + k] / pivot;
                 lu[i * n + k] = l;
                 for j in k + 1..n {

@@ -1,8 +1,8 @@
 //! Branch solvers: the state-space "p" method (SQU companion §F2, lag states §F4) and the
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
-use super::eigen::{complexify, eigenpairs_above, eigenvalues, eigenvector, real_eigenvalues, C64};
-use super::track::{assign_exclusive, best_match, BranchSolver, Extremes, Root};
+use super::eigen::{complexify, eigenvector, real_eigenvalues, C64};
+use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
@@ -41,8 +41,9 @@ fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative:
     let n = model.n_modes();
     let tol = model.oscillatory_threshold_rad_s();
     let mut roots = Vec::new();
+    let vectors = crate::eig::HessenbergVectors::new(&a).ok_or(FlutterError::SingularMass)?;
     for s in real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol) {
-        let (v, u) = crate::eig::eigenvector_pair(&a, s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
+        let (v, u) = vectors.pair(s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
         let slope = u.and_then(|u| {
             let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);
             let slope = num[(0, 0)] / den[(0, 0)];
@@ -110,6 +111,9 @@ impl BranchSolver for StateSpace<'_> {
 pub struct PK<'a> {
     /// The model.
     pub model: &'a ModalModel,
+    /// `M_s⁻¹` times `K_s`, `M_0`, `C_1`, `C_1^c`, `K_2^c` and `C_s`, as complex matrices
+    /// (`None` for a singular `M_s`).
+    matrices: Option<[DMatrix<C64>; 6]>,
 }
 
 /// Secant iterations per p-k point.
@@ -117,51 +121,60 @@ const MAX_PK_ITERATIONS: usize = 60;
 /// Convergence of the p-k frequency: `|Δω| < 1e-9 ω`.
 const PK_TOLERANCE: f64 = 1e-9;
 
-impl PK<'_> {
+impl<'a> PK<'a> {
+    /// A p-k solver for one model (its matrices made complex once).
+    pub fn new(model: &'a ModalModel) -> Self {
+        let matrices = model.structural_mass.clone().try_inverse().map(|minv| {
+            let m = model;
+            [&m.structural_stiffness, &m.aero_mass, &m.aero_damping, &m.circulatory_damping, &m.circulatory_stiffness, &m.structural_damping]
+                .map(|x| complexify(&(&minv * x)))
+        });
+        PK { model, matrices }
+    }
+
     /// `M_s⁻¹ (K_s − Q(iω))` at speed `U` for harmonic aero at frequency `ω`, with
     /// `Q = −ω² M_0 + iω U (C_1 + C(ik) C_1^c) + U² C(ik) K_2^c` (§F3).
     fn harmonic_stiffness(&self, speed_m_s: f64, omega: f64) -> Option<DMatrix<C64>> {
-        let m = self.model;
+        let [ks, m0, c1, c1c, k2c, _] = self.matrices.as_ref()?;
         let u = speed_m_s;
-        let k = omega * m.reference_chord_m / (2.0 * u);
-        let c = m.lift_deficiency.at_reduced_frequency(k);
+        let k = omega * self.model.reference_chord_m / (2.0 * u);
+        let c = self.model.lift_deficiency.at_reduced_frequency(k);
         let iw = C64::new(0.0, omega);
-        let q = complexify(&m.aero_mass) * C64::new(-omega * omega, 0.0)
-            + (complexify(&m.aero_damping) + complexify(&m.circulatory_damping) * c) * (iw * u)
-            + complexify(&m.circulatory_stiffness) * (c * u * u);
-        let minv = complexify(&m.structural_mass.clone().try_inverse()?);
-        Some(minv * (complexify(&m.structural_stiffness) - q))
+        let (w2, c1_gain, c1c_gain, k2c_gain) = (C64::new(omega * omega, 0.0), iw * u, iw * u * c, c * u * u);
+        Some(DMatrix::from_fn(ks.nrows(), ks.ncols(), |i, j| {
+            ks[(i, j)] + m0[(i, j)] * w2 - c1[(i, j)] * c1_gain - c1c[(i, j)] * c1c_gain - k2c[(i, j)] * k2c_gain
+        }))
     }
 
-    /// Roots `s` (with `Im s > 0`) and shapes of `[M_s s² + C_s s + K_s − Q(iω)] q = 0`.
+    /// The root of `[M_s s² + C_s s + K_s − Q(iω)] q = 0` (with `Im s > 0`) that continues
+    /// `seed` for aero frozen at `ω` ([`best_match_nearest`]: shapes only for the near roots).
     /// Without structural damping this is `s² = −μ` for the eigenvalues `μ` of the `n_r × n_r`
     /// matrix `M_s⁻¹(K_s − Q)`; with damping, the `2n_r` companion form.
-    fn roots(&self, speed_m_s: f64, omega: f64) -> Result<Vec<Root>, FlutterError> {
+    fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let kq = self.harmonic_stiffness(speed_m_s, omega).ok_or(FlutterError::SingularMass)?;
         let n = self.model.n_modes();
-        if self.model.structural_damping.iter().all(|&c| c == 0.0) {
-            let mus = eigenvalues(&kq)?;
-            return Ok(mus
-                .into_iter()
-                .map(|mu| Root { s: C64::new(0.0, 1.0) * mu.sqrt(), shape: eigenvector(&kq, mu), slope: None })
-                .filter(|r| r.s.im > 0.0)
-                .collect());
-        }
-        let minv = complexify(&self.model.structural_mass.clone().try_inverse().ok_or(FlutterError::SingularMass)?);
-        let mut a = DMatrix::zeros(2 * n, 2 * n);
-        a.view_mut((0, n), (n, n)).fill_with_identity();
-        a.view_mut((n, 0), (n, n)).copy_from(&(-kq));
-        a.view_mut((n, n), (n, n)).copy_from(&(-minv * complexify(&self.model.structural_damping)));
-        Ok(eigenpairs_above(&a, eigenvalues(&a)?, 0.0)
-            .into_iter()
-            .map(|p| Root { s: p.value, shape: p.vector.rows(0, n).into_owned(), slope: None })
-            .collect())
-    }
-
-    /// The root continuing `seed` for aero frozen at `ω`.
-    fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
-        let roots = self.roots(speed_m_s, omega)?;
-        Ok(best_match(seed, &roots).map(|(i, amb)| (roots[i].clone(), amb)))
+        let a = if self.model.structural_damping.iter().all(|&c| c == 0.0) {
+            kq
+        } else {
+            let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[5];
+            let mut a = DMatrix::zeros(2 * n, 2 * n);
+            a.view_mut((0, n), (n, n)).fill_with_identity();
+            a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));
+            a.view_mut((n, n), (n, n)).copy_from(&(-damping));
+            a
+        };
+        let undamped = a.nrows() == n;
+        let cap = crate::eig::max_sweeps(a.nrows());
+        let not_converged = || FlutterError::NotConverged { what: "complex Hessenberg QR", iterations: cap };
+        let vectors = crate::eig::HessenbergVectors::complex(&a).ok_or_else(not_converged)?;
+        let values = vectors.eigenvalues(cap).ok_or_else(not_converged)?.into_iter();
+        // The undamped roots are `s = i√μ`.
+        let values: Vec<C64> = if undamped { values.map(|mu| C64::new(0.0, 1.0) * mu.sqrt()).collect() } else { values.collect() };
+        let values: Vec<C64> = values.into_iter().filter(|s| s.im > 0.0).collect();
+        best_match_nearest(seed, &values, |s| {
+            let lambda = if undamped { -s * s } else { s };
+            Ok(vectors.right(lambda).unwrap_or_else(|| eigenvector(&a, lambda)).rows(0, n).into_owned())
+        })
     }
 }
 

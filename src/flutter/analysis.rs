@@ -125,6 +125,22 @@ impl Stability {
     pub fn flutter(&self) -> Option<&Crossing> {
         self.unstable_at_start.as_ref().or_else(|| self.crossings.iter().find(|c| c.kind == CrossingKind::Onset))
     }
+
+    /// The margin of [`Stability::subcritical_damping_ratio`] from `(speed [m/s], least damping
+    /// ratio there)` pairs: the least ratio below the first onset and below divergence; `None`
+    /// when unstable at the first speed or when no pair lies below.
+    pub fn margin_from(&self, samples: impl IntoIterator<Item = (f64, f64)>) -> Option<f64> {
+        if self.unstable_at_start.is_some() {
+            return None;
+        }
+        let onset = self.crossings.iter().find(|c| c.kind == CrossingKind::Onset).map(|c| c.speed_m_s);
+        let limit = onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min);
+        samples
+            .into_iter()
+            .filter(|(u, z)| *u < limit && z.is_finite())
+            .map(|(_, z)| z)
+            .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
+    }
 }
 
 /// Crossing speeds are located to this tolerance [m/s] (well inside the 1e-3 m/s asked).
@@ -238,17 +254,12 @@ impl Core<'_> {
         Some(c)
     }
 
+    /// The margin at the requested samples, from every oscillatory root where the solver sees
+    /// them all, else from the tracked branches.
     fn subcritical_damping_ratio(&self, continuation: &Continuation, out: &Stability) -> Option<f64> {
-        if out.unstable_at_start.is_some() {
-            return None;
-        }
-        let onset = out.crossings.iter().find(|c| c.kind == CrossingKind::Onset).map(|c| c.speed_m_s);
-        let limit = onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min);
-        let below = continuation.samples.iter().filter(|s| s.requested && s.speed_m_s < limit);
-        below
-            .map(|s| s.extremes.unwrap_or_else(|| Extremes::of(s.roots.iter().flatten().map(|r| r.s))).min_damping_ratio)
-            .filter(|z| z.is_finite())
-            .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
+        out.margin_from(continuation.samples.iter().filter(|s| s.requested).map(|s| {
+            (s.speed_m_s, s.extremes.unwrap_or_else(|| Extremes::of(s.roots.iter().flatten().map(|r| r.s))).min_damping_ratio)
+        }))
     }
 }
 

@@ -27,14 +27,9 @@ impl SpeedDerivative {
 }
 
 /// The oscillatory roots (`Im s` above [`ModalModel::oscillatory_threshold_rad_s`]) of the
-/// first-order state matrix at one speed, with their modal shapes and `ds/dU`.
-pub fn state_roots(model: &ModalModel, flow: Flow, speed_m_s: f64) -> Result<Vec<Root>, FlutterError> {
-    let derivative = SpeedDerivative::new(model, flow).ok_or(FlutterError::SingularMass)?;
-    roots_with_slopes(model, flow, speed_m_s, &derivative)
-}
-
-/// §F5: `ds/dU = uᵀ (dA/dU) v / (uᵀ v)` with `v` the right eigenvector of `A` and `u` the right
-/// eigenvector of `Aᵀ` for the same `s` (the conjugate of the left eigenvector of the real `A`).
+/// first-order state matrix at one speed, with their modal shapes and `ds/dU` (§F5:
+/// `ds/dU = uᵀ (dA/dU) v / (uᵀ v)` with `v` the right eigenvector of `A` and `u` the right
+/// eigenvector of `Aᵀ` for the same `s`, the conjugate of the left eigenvector of the real `A`).
 fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
     let a = model.state_matrix(flow, speed_m_s).ok_or(FlutterError::SingularMass)?;
     let da = complexify(&derivative.at(speed_m_s));

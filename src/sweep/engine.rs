@@ -36,6 +36,9 @@ pub const CORE_BASE_SAMPLES: usize = 20;
 /// A flutter speed that moves by more than this fraction with twice the modes is unconverged.
 pub const MODAL_CONVERGENCE_TOLERANCE: f64 = 0.02;
 
+/// A design's bar chain with its retained modes (cached per structure).
+type Structure = (BarChain, Modes);
+
 /// Everything fixed for a sweep: the base case, the flow and strip theory, the speeds, and the
 /// caches of modes and 3-D scaling shared by all designs.
 pub struct Evaluator<'a> {
@@ -47,7 +50,7 @@ pub struct Evaluator<'a> {
     core_speeds: Vec<f64>,
     check_every: Option<usize>,
     gradients: Vec<Parameter>,
-    modes: BoundedCache<String, (BarChain, Modes)>,
+    modes: BoundedCache<String, Structure>,
     scalings: BoundedCache<String, Scaling>,
     /// Where the time went.
     pub times: PhaseTimes,
@@ -133,13 +136,18 @@ impl<'a> Evaluator<'a> {
 
     fn build_model(&self, index: usize) -> Result<ModalModel, SweepError> {
         let case = design_case(&self.base, self.designs, index)?;
-        let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
-        let (chain, modes) = (&structure.0, &structure.1);
-        let scaling = self.scaling(&case, chain).map_err(|e| design_error(index, e))?;
-        Ok(modal_model(&case, chain, modes, &scaling))
+        let (structure, scaling) = self.parts(index, &case)?;
+        Ok(modal_model(&case, &structure.0, &structure.1, &scaling))
     }
 
-    fn structure(&self, case: &Case) -> Result<Arc<(BarChain, Modes)>, crate::Error> {
+    /// The (cached) bar chain with its modes, and 3-D scaling, of design `index`'s `case`.
+    fn parts(&self, index: usize, case: &Case) -> Result<(Arc<Structure>, Arc<Scaling>), SweepError> {
+        let structure = self.structure(case).map_err(|e| design_error(index, e))?;
+        let scaling = self.scaling(case, &structure.0).map_err(|e| design_error(index, e))?;
+        Ok((structure, scaling))
+    }
+
+    fn structure(&self, case: &Case) -> Result<Arc<Structure>, crate::Error> {
         let torsion_sweep = if case.wing.sweep_root == SweepRoot::Streamwise { case.wing.sweep_deg } else { 0.0 };
         let key = format!(
             "{:?}|{}|{}|{torsion_sweep}|{}|{}",
@@ -236,7 +244,8 @@ impl<'a> Evaluator<'a> {
             let stability = stability?;
             row.flags.push(Flag::Refined);
             fill_row(&mut row, &stability);
-            row.subcritical_damping_ratio = subcritical_damping_ratio(points, &self.speeds, &stability);
+            // The margin on the swept speeds, from the screen's points (§F5 definition).
+            row.subcritical_damping_ratio = stability.margin_from(self.speeds.iter().zip(points).map(|(&u, p)| (u, p.min_damping_ratio)));
             point = CriticalPoint::of(&stability);
         }
         if !self.gradients.is_empty() {
@@ -262,8 +271,7 @@ impl<'a> Evaluator<'a> {
     /// and scaling the row was computed with.
     fn gradients(&self, index: usize, point: &CriticalPoint) -> Result<Gradients, SweepError> {
         let case = design_case(&self.base, self.designs, index)?;
-        let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
-        let scaling = self.scaling(&case, &structure.0).map_err(|e| design_error(index, e))?;
+        let (structure, scaling) = self.parts(index, &case)?;
         let (chain, modes) = (structure.0.clone(), structure.1.clone());
         let model = modal_model(&case, &chain, &modes, &scaling);
         let wing = Wing { case, chain, modes, scaling: (*scaling).clone(), model };
@@ -275,8 +283,7 @@ impl<'a> Evaluator<'a> {
     fn modes_unconverged(&self, index: usize, row: &DesignResult) -> Result<bool, SweepError> {
         let mut case = design_case(&self.base, self.designs, index)?;
         case.analysis.modes *= 2;
-        let structure = self.structure(&case).map_err(|e| design_error(index, e))?;
-        let scaling = self.scaling(&case, &structure.0).map_err(|e| design_error(index, e))?;
+        let (structure, scaling) = self.parts(index, &case)?;
         let model = modal_model(&case, &structure.0, &structure.1, &scaling);
         let wide = analyse(&model, self.method, &self.core_speeds).map_err(|e| design_error(index, e.into()))?;
         Ok(match (row.flutter_speed_m_s, wide.flutter()) {
@@ -299,23 +306,6 @@ fn core_base_grid(speeds: &[f64]) -> Vec<f64> {
         }
     }
     grid
-}
-
-/// The margin on the swept speeds (the definition of [`Stability::subcritical_damping_ratio`],
-/// from the screen's points): the least damping ratio of the oscillatory roots below the first
-/// onset and divergence.
-fn subcritical_damping_ratio(points: &[ScreenPoint], speeds: &[f64], stability: &Stability) -> Option<f64> {
-    if stability.unstable_at_start.is_some() {
-        return None;
-    }
-    let onset = stability.crossings.iter().find(|c| c.kind == crate::flutter::CrossingKind::Onset).map(|c| c.speed_m_s);
-    let limit = onset.into_iter().chain(stability.divergence_m_s).fold(f64::INFINITY, f64::min);
-    points
-        .iter()
-        .zip(speeds)
-        .filter(|(p, u)| **u < limit && p.min_damping_ratio.is_finite())
-        .map(|(p, _)| p.min_damping_ratio)
-        .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
 }
 
 /// The flutter columns of a row from the stability core's result.

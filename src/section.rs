@@ -8,13 +8,13 @@
 //! `ζ = (l/2) φ`, so `φ = 2ζ/l` exactly as Appendix B assumes; with springs
 //! `k^φ = k_ζ l³/4`, `k^θ = k_θ l`, the segment's kinetic and strain energies and its strip
 //! airload are `l` times those of the section per unit span, and the eigenvalues are the
-//! section's. The reduced model therefore comes from the very same [`crate::aero::modal_model`]
+//! section's. The reduced model therefore comes from the very same [`crate::aero::modal_aero`]
 //! as the wing, and every §F solver (p-k, p, lag-state) and report applies unchanged.
 
-use crate::aero::{modal_model, Scaling, StripTheory};
+use crate::aero::{modal_aero, Scaling, StripTheory};
 use crate::case::Case;
 use crate::flutter::ModalModel;
-use crate::structure::{BarChain, JointBody, ModeSolver, Modes, Segment};
+use crate::structure::{BarChain, JointBody, ModalStructure, ModeSolver, Modes, Segment};
 use crate::Error;
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -138,14 +138,15 @@ impl TypicalSection {
         let modes = self.modes()?;
         let chain = self.chain();
         let scaling = Scaling::for_case(case, theory, &[chain.segments[0].y_mid])?;
-        let mut model = modal_model(case, &chain, &modes, &scaling);
         // Appendix B's dampers act on ζ and θ: in chain coordinates (φ, θ), ζ = (l/2) φ.
         let l = self.slope_length_m;
         let physical = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
             self.plunge_damping * l * l * l / 4.0,
             self.pitch_damping * l,
         ]));
-        model.structural_damping = modes.shapes.transpose() * physical * &modes.shapes;
+        let structure =
+            ModalStructure { damping: modes.shapes.transpose() * physical * &modes.shapes, ..ModalStructure::from_modes(&modes, 0.0) };
+        let model = ModalModel::new(structure, modal_aero(case, &chain, &modes, &scaling));
         Ok((model, modes, scaling))
     }
 

@@ -1,9 +1,9 @@
 //! The single-analysis pipeline: case → bar chain → modes → 3-D scaling → modal model (§F1).
 
-use crate::aero::{modal_model, AeroError, Scaling, StripTheory};
+use crate::aero::{modal_aero, AeroError, Scaling, StripTheory};
 use crate::case::{Case, CaseError};
 use crate::flutter::{FlutterError, ModalModel};
-use crate::structure::{BarChain, ModeError, ModeSolver, Modes};
+use crate::structure::{BarChain, ModalStructure, ModeError, ModeSolver, Modes};
 
 /// Any failure of an analysis, with its exit code.
 #[derive(Debug, thiserror::Error)]
@@ -58,6 +58,13 @@ pub fn ensure_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Resul
         Some(bad) => Err(Error::NonFinite(format!("{what} came out as {bad}: the case is beyond what the solvers resolve"))),
         None => Ok(()),
     }
+}
+
+/// The modal model of a case (§F1): its structure reduced onto `modes` (with the case's modal
+/// damping ratio) coupled with the strip-theory airload on the same modes, scaled by `scaling`.
+pub fn modal_model(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scaling) -> ModalModel {
+    let structure = ModalStructure::from_modes(modes, case.analysis.damping_ratio.unwrap_or(0.0));
+    ModalModel::new(structure, modal_aero(case, chain, modes, scaling))
 }
 
 /// A wing ready for stability analysis.

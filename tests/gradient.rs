@@ -2,7 +2,8 @@
 //! of the whole analysis (`analyse` at p ± h, at two steps whose agreement is asserted first).
 
 mod common;
-use barchain::aero::{modal_model, Scaling, StripTheory::{self, Mst, Sst, Tst}};
+use barchain::aero::{Scaling, StripTheory::{self, Mst, Sst, Tst}};
+use barchain::wing::modal_model;
 use barchain::structure::{BarChain, ModeSolver, Modes};
 use barchain::case::Case;
 use barchain::flutter::{analyse, Method};

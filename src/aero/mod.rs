@@ -1,12 +1,18 @@
-//! Strip-theory aerodynamics (§A): sectional airloads generalised onto the modes, the 3-D
-//! scaling `κ` of SST/TST/MST and the vortex lattice that can supply it.
+//! Strip-theory aerodynamics (§A): sectional airloads generalised onto the modes as modal
+//! operators ([`ModalAero`], §F1), the 3-D scaling `κ` of SST/TST/MST, the lift deficiency
+//! (§A4) and the vortex lattice that can supply `κ`. Coupled with the structure by
+//! [`crate::flutter::ModalModel::new`].
 
+mod deficiency;
+mod operators;
 mod scaling;
 mod strip;
 pub mod vlm;
 
+pub use deficiency::LiftDeficiency;
+pub use operators::ModalAero;
 pub use scaling::{Planform3d, Scaling, StripTheory};
-pub use strip::modal_model;
+pub use strip::modal_aero;
 
 /// Errors of the aerodynamic model.
 #[derive(Debug, thiserror::Error)]

@@ -1,9 +1,8 @@
 //! Three-dimensional corrections of strip theory: the spanwise scaling `κ` (§A3) and the 3-D
 //! lift-deficiency pole (§A4).
 
-use super::AeroError;
+use super::{AeroError, LiftDeficiency};
 use crate::case::{Case, KappaSource, MstSource};
-use crate::flutter::LiftDeficiency;
 
 /// Which strip theory (§A3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]

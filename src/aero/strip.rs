@@ -2,8 +2,8 @@
 //! power of `U` and by circulatory / non-circulatory part (§F1).
 
 use super::scaling::Scaling;
+use super::ModalAero;
 use crate::case::Case;
-use crate::flutter::ModalModel;
 use crate::structure::{BarChain, Modes};
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
@@ -29,7 +29,7 @@ fn strip_motions(chain: &BarChain, modes: &Modes) -> Vec<StripMotion> {
         .collect()
 }
 
-/// Build the reduced aeroelastic model of a case (§F1) from its chain, modes and 3-D scaling.
+/// The modal aerodynamic operators of a case (§F1) from its chain, modes and 3-D scaling.
 ///
 /// Per strip `i` (width `l_i`, semichord `b = c̄/2`, offsets from the elastic axis `x_AC`,
 /// `x_MC`, `x_CP` of §C) the airload of §A2 is loaded at `ζ_i`, `θ_i`, and
@@ -37,7 +37,7 @@ fn strip_motions(chain: &BarChain, modes: &Modes) -> Vec<StripMotion> {
 /// - non-circulatory: `M_0`, and `U C_1` with `Ū = U cos Λ`;
 /// - circulatory: `κ ρ Ū b C̄_lα (ζ^r − x_AC θ^r) · C ∗ V̄`, `V̄ = Ū(θ − φ tan Λ) − ζ̇ + x_CP θ̇`,
 ///   giving `U² K_2^c` and `U C_1^c` (and `C_1^c` without `x_CP θ̇` for SQU, §A5).
-pub fn modal_model(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scaling) -> ModalModel {
+pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scaling) -> ModalAero {
     let nr = modes.omega.len();
     let sweep = case.sweep_rad();
     let (cos, tan) = (sweep.cos(), sweep.tan());
@@ -70,17 +70,9 @@ pub fn modal_model(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scali
             }
         }
     }
-    let omega2 = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(nr, modes.omega.iter().map(|w| w * w)));
-    let zeta = case.analysis.damping_ratio.unwrap_or(0.0);
-    let damping = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(nr, modes.omega.iter().map(|w| 2.0 * zeta * w)));
-    ModalModel {
-        frequencies_rad_s: modes.omega.clone(),
-        labels: modes.info.iter().map(|m| m.label.clone()).collect(),
-        structural_mass: DMatrix::identity(nr, nr),
-        structural_stiffness: omega2,
-        structural_damping: damping,
-        aero_mass: m0,
-        aero_damping: c1,
+    ModalAero {
+        mass: m0,
+        damping: c1,
         circulatory_damping: c1c,
         circulatory_damping_squ: c1c_squ,
         circulatory_stiffness: k2c,

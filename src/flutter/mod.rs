@@ -12,7 +12,7 @@ pub use analysis::{
     analyse, check_speeds, max_oscillatory_real, tracking_free_check, Core, Crossing, CrossingKind, LocusPoint, Method, Stability,
     CROSSING_TOLERANCE_M_S,
 };
-pub use model::{reference_frequency, Flow, LiftDeficiency, ModalModel, OSCILLATORY_FRACTION};
+pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
 pub use solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PK};
 pub use track::{illinois, refine_crossing, BracketEnd, BranchSolver, Extremes, Root};
 

@@ -2,6 +2,8 @@
 //! that evaluates its stability. Small (a few `n_r × n_r` matrices), cheap to copy, and the unit
 //! the sweep engine ships to the GPU.
 
+use crate::aero::{LiftDeficiency, ModalAero};
+use crate::structure::ModalStructure;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
@@ -32,42 +34,6 @@ pub enum Flow {
     Unsteady,
     /// Simplified quasi-unsteady: `C = 1`, no `x_CP θ̇` in the circulatory downwash (§A5).
     Squ,
-}
-
-/// Rational lift-deficiency function `C(p̄) = (1 − Σ A_j) + Σ A_j B_j / (p̄ + B_j)` (§A4).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct LiftDeficiency {
-    /// Pole weights `A_j`.
-    pub weights: Vec<f64>,
-    /// Pole positions `B_j` (in reduced-frequency units, `p̄ = s c_r / 2U`).
-    pub poles: Vec<f64>,
-}
-
-impl LiftDeficiency {
-    /// R. T. Jones' two-pole approximation of Theodorsen's function (2-D, SST).
-    pub fn jones_2d() -> Self {
-        LiftDeficiency { weights: vec![0.165, 0.335], poles: vec![0.0455, 0.3] }
-    }
-
-    /// Steady part `1 − Σ A_j`.
-    pub fn steady_part(&self) -> f64 {
-        1.0 - self.weights.iter().sum::<f64>()
-    }
-
-    /// `C(ik)` for harmonic motion at reduced frequency `k` (§A4, frequency domain).
-    pub fn at_reduced_frequency(&self, k: f64) -> nalgebra::Complex<f64> {
-        let ik = nalgebra::Complex::new(0.0, k);
-        self.at_laplace(ik)
-    }
-
-    /// `C(p̄)` at a complex reduced Laplace variable `p̄ = s c_r / 2U`.
-    pub fn at_laplace(&self, p: nalgebra::Complex<f64>) -> nalgebra::Complex<f64> {
-        let mut c = nalgebra::Complex::new(self.steady_part(), 0.0);
-        for (a, b) in self.weights.iter().zip(&self.poles) {
-            c += a * b / (p + b);
-        }
-        c
-    }
 }
 
 /// Reduced aeroelastic matrices split by power of the free-stream speed `U` and by
@@ -106,6 +72,25 @@ pub struct ModalModel {
 }
 
 impl ModalModel {
+    /// Couples the structure's reduced matrices (§S4) with the aerodynamic operators on the
+    /// same modes (§F1): the aero matrices enter as `M_s − M_0`, `C_s − U C_1 − …`.
+    pub fn new(structure: ModalStructure, aero: ModalAero) -> ModalModel {
+        ModalModel {
+            frequencies_rad_s: structure.frequencies_rad_s,
+            labels: structure.labels,
+            structural_mass: structure.mass,
+            structural_stiffness: structure.stiffness,
+            structural_damping: structure.damping,
+            aero_mass: aero.mass,
+            aero_damping: aero.damping,
+            circulatory_damping: aero.circulatory_damping,
+            circulatory_damping_squ: aero.circulatory_damping_squ,
+            circulatory_stiffness: aero.circulatory_stiffness,
+            lift_deficiency: aero.lift_deficiency,
+            reference_chord_m: aero.reference_chord_m,
+        }
+    }
+
     /// Number of retained modes `n_r`.
     pub fn n_modes(&self) -> usize {
         self.frequencies_rad_s.len()

@@ -5,11 +5,11 @@
 //! flutter roots found with the unchanged §F solvers on the model of that speed.
 
 use super::{StaticBasis, StaticProblem, StaticResponse};
-use crate::aero::modal_model;
 use crate::flutter::{
     check_speeds, structural_roots, Extremes, BranchSolver, Core, LocusPoint, Method, Root, Stability, StateSpace, PK,
 };
 use crate::structure::{BarChain, ModeSolver, Modes};
+use crate::wing::modal_model;
 use crate::{Error, Wing};
 use crate::flutter::ModalModel;
 use nalgebra::DMatrix;

@@ -5,9 +5,11 @@ pub mod analytic;
 mod banded;
 mod chain;
 mod dense;
+mod modal;
 mod nearby;
 
 pub use chain::{BarChain, JointBody, Segment};
+pub use modal::ModalStructure;
 
 use nalgebra::DMatrix;
 use serde::Serialize;

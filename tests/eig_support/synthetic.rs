@@ -6,7 +6,8 @@
 
 #![allow(dead_code)]
 
-use barchain::flutter::{LiftDeficiency, ModalModel};
+use barchain::aero::LiftDeficiency;
+use barchain::flutter::ModalModel;
 use nalgebra::DMatrix;
 use rand::Rng;
 

@@ -83,3 +83,29 @@ fn hessenberg_vectors_have_small_residuals_and_agree_with_the_dense_ones() {
         assert!(vectors.pair(C64::new(1e3, 1e3)).is_none(), "not an eigenvalue");
     }
 }
+
+#[test]
+fn complex_matrix_eigenvectors_are_the_known_basis_and_a_non_eigenvalue_is_refused() {
+    // A = P D P⁻¹ with complex P and D: the right eigenvector of d_i is P's column i. The p-k
+    // solver (§F3) takes its shapes from these vectors, with no other fallback.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for n in [2, 3, 6, 12] {
+        // Distinct, well separated eigenvalues (gap ≥ 1 on a 0..n·10 scale).
+        let d: Vec<C64> = (0..n).map(|i| C64::new(rng.gen_range(-1.0..1.0), 10.0 * i as f64 + 5.0)).collect();
+        let p = DMatrix::identity(n, n) + random_complex(&mut rng, n) * C64::new(0.2 / (n as f64).sqrt(), 0.0);
+        let a = &p * DMatrix::from_diagonal(&DVector::from_vec(d.clone())) * p.clone().try_inverse().expect("invertible");
+        let vectors = HessenbergVectors::complex(&a).expect("finite square");
+        let norm = a.column_iter().map(|c| c.iter().map(|z| z.norm()).sum::<f64>()).fold(0.0, f64::max);
+        for (i, lambda) in d.iter().enumerate() {
+            let v = vectors.right(*lambda).expect("converged");
+            // The residual bound the inverse iteration itself accepts at (1e-6 ‖A‖₁) is loose;
+            // a well-conditioned simple eigenvalue reaches rounding level.
+            assert!((&a * &v - &v * *lambda).norm() <= 1e-10 * norm, "n = {n}, root {i}: residual");
+            let reference = p.column(i).into_owned();
+            let mac = v.dotc(&reference).norm_sqr() / (v.dotc(&v).re * reference.dotc(&reference).re);
+            assert!((1.0 - mac).abs() <= 1e-10, "n = {n}, root {i}: MAC {mac}");
+        }
+        // Halfway between two eigenvalues: no vector has a small residual there.
+        assert!(vectors.right(C64::new(0.0, 10.0)).is_none(), "n = {n}: not an eigenvalue");
+    }
+}

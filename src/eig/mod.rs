@@ -13,7 +13,9 @@
 //! ([`HessenbergVectors`], `O(n²)` per vector, left vectors too) — what the lag-state and p-k
 //! solvers use for MAC tracking and `ds/dU` (§F5). Complex matrices (p-k, §F3) get their
 //! eigenvalues from the same Hessenberg form by a shifted complex QR
-//! ([`hessenberg_eigenvalues`]).
+//! ([`hessenberg_eigenvalues`]) and their right eigenvectors from
+//! [`HessenbergVectors::complex`]. Every vector is accepted by its residual; one that does not
+//! reach it within [`INVERSE_ITERATION_CAP`] solves is `None`, never an unchecked guess.
 //!
 //! The p-method state matrices of §F2/§F4 are 6×6 … 24×24; the kernel is written for that size
 //! range (it works for any `n`, with `O(n³)` cost).
@@ -28,7 +30,7 @@ use nalgebra::{Complex, DMatrix};
 use thiserror::Error;
 
 pub use complex_qr::hessenberg_eigenvalues;
-pub use vector::{eigenvector, HessenbergVectors};
+pub use vector::{eigenvector, HessenbergVectors, INVERSE_ITERATION_CAP};
 
 /// Why an eigenvalue computation failed.
 #[derive(Clone, Debug, Error, PartialEq)]

@@ -14,6 +14,8 @@ type Vector = DVector<Complex<f64>>;
 const MAX_STEPS: usize = 4;
 /// Start vectors tried before giving up.
 const MAX_STARTS: usize = 3;
+/// Most inverse-iteration solves one eigenvector may take (every start vector, every step).
+pub const INVERSE_ITERATION_CAP: usize = MAX_STEPS * MAX_STARTS;
 /// Accepted relative residual `‖A v − λ v‖₂ / ‖A‖₁` for a unit `v`. Between the `√ε ≈ 1.5e-8`
 /// accuracy of an eigenvalue of a defective (Jordan) pair, where no vector has a smaller
 /// residual, and a shift that is plainly not an eigenvalue.

@@ -1,6 +1,6 @@
-//! Small eigenproblems of the single-analysis solvers: real eigenvalues from [`crate::eig`],
-//! a dense complex inverse-iteration eigenvector (the p-k fallback when the Hessenberg one of
-//! [`crate::eig::HessenbergVectors`] does not converge), and the modal assurance criterion (§F5).
+//! Small eigenproblems of the single-analysis solvers: real eigenvalues from [`crate::eig`]
+//! (eigenvectors come from [`crate::eig::HessenbergVectors`], residual-checked), and the modal
+//! assurance criterion (§F5).
 
 use super::FlutterError;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -22,28 +22,10 @@ pub fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
     })
 }
 
-/// Right eigenvector for an eigenvalue `lambda` by inverse iteration (three steps from a
-/// shift perturbed by a relative 1e-10, enough for simple eigenvalues of small matrices).
-pub fn eigenvector(a: &DMatrix<C64>, lambda: C64) -> DVector<C64> {
-    let n = a.nrows();
-    let scale = a.camax().max(1.0);
-    let shift = lambda + C64::new(1e-10 * scale, 1e-10 * scale);
-    let shifted = a - DMatrix::from_diagonal_element(n, n, shift);
-    let lu = shifted.lu();
-    let mut v = DVector::from_fn(n, |i, _| C64::new(1.0 + 0.1 * i as f64, 0.05 * i as f64));
-    for _ in 0..3 {
-        match lu.solve(&v) {
-            Some(next) if next.iter().all(|z| z.re.is_finite() && z.im.is_finite()) => {
-                let norm = next.norm();
-                if norm == 0.0 {
-                    break;
-                }
-                v = next / C64::new(norm, 0.0);
-            }
-            _ => break,
-        }
-    }
-    v
+/// The error of an eigenvector that [`crate::eig`]'s inverse iteration did not resolve to its
+/// residual tolerance (tracking needs every oscillatory root's shape, §F5).
+pub fn vector_not_converged() -> FlutterError {
+    FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: crate::eig::INVERSE_ITERATION_CAP }
 }
 
 /// Modal assurance criterion `|aᴴb|² / ((aᴴa)(bᴴb))` (§F5).

@@ -1,7 +1,7 @@
 //! Branch solvers: the state-space "p" method (SQU companion §F2, lag states §F4) and the
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
-use super::eigen::{complexify, eigenvector, real_eigenvalues, C64};
+use super::eigen::{complexify, real_eigenvalues, vector_not_converged, C64};
 use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
@@ -38,7 +38,7 @@ fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative:
     let mut roots = Vec::new();
     let vectors = crate::eig::HessenbergVectors::new(&a).ok_or(FlutterError::SingularMass)?;
     for s in real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol) {
-        let (v, u) = vectors.pair(s).ok_or(FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: 4 })?;
+        let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
         let slope = u.and_then(|u| {
             let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);
             let slope = num[(0, 0)] / den[(0, 0)];
@@ -168,7 +168,7 @@ impl<'a> PK<'a> {
         let values: Vec<C64> = values.into_iter().filter(|s| s.im > 0.0).collect();
         best_match_nearest(seed, &values, |s| {
             let lambda = if undamped { -s * s } else { s };
-            Ok(vectors.right(lambda).unwrap_or_else(|| eigenvector(&a, lambda)).rows(0, n).into_owned())
+            Ok(vectors.right(lambda).ok_or_else(vector_not_converged)?.rows(0, n).into_owned())
         })
     }
 }

@@ -11,7 +11,7 @@ pub mod vlm;
 
 pub use deficiency::LiftDeficiency;
 pub use operators::ModalAero;
-pub use scaling::{Planform3d, Scaling, StripTheory};
+pub use scaling::{matched_edge_factor, Planform3d, Scaling, StripTheory};
 pub use strip::modal_aero;
 
 /// Errors of the aerodynamic model.

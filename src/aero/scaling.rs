@@ -2,7 +2,7 @@
 //! lift-deficiency pole (§A4).
 
 use super::{AeroError, LiftDeficiency};
-use crate::case::{Case, KappaSource, MstSource};
+use crate::case::{Case, EdgeVelocityFactor, KappaSource, MstSource};
 
 /// Which strip theory (§A3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -50,16 +50,20 @@ impl Planform3d {
                 case.wing.sweep_deg
             )));
         }
-        let edge_factor = case.wing.edge_velocity_factor.ok_or_else(|| {
-            AeroError::OutOfRange(format!("{name} needs wing.edge_velocity_factor (Jones' e, §A3) in the case"))
-        })?;
-        Ok(Planform3d {
-            aspect_ratio,
-            normal_aspect_ratio: aspect_ratio * sweep.cos().powi(2),
-            cos_sweep: sweep.cos(),
-            sin_sweep: sweep.sin(),
-            edge_factor,
-        })
+        let normal_aspect_ratio = aspect_ratio * sweep.cos().powi(2);
+        let edge_factor = match case.wing.edge_velocity_factor {
+            Some(EdgeVelocityFactor::Value(e)) => e,
+            Some(EdgeVelocityFactor::Vlm) => {
+                let lattice_ratio = vortex_lattice(case)?.lift_slope_ratio / sweep.cos();
+                matched_edge_factor(lattice_ratio, normal_aspect_ratio, sweep.cos(), sweep.sin())?
+            }
+            None => {
+                return Err(AeroError::OutOfRange(format!(
+                    "{name} needs wing.edge_velocity_factor (Jones' e, §A3) in the case: a number in [1, 2], or \"vlm\" for the e that matches barchain's vortex lattice (§A3.3)"
+                )))
+            }
+        };
+        Ok(Planform3d { aspect_ratio, normal_aspect_ratio, cos_sweep: sweep.cos(), sin_sweep: sweep.sin(), edge_factor })
     }
 
     /// Jones' edge-corrected lift-slope ratio `K = η̄ / (e η̄ + 2 cos Λ)` (§A3.1).
@@ -70,17 +74,12 @@ impl Planform3d {
     /// MST scaling at `y/l` (§A3.1, reconstructed): Schrenk's mean of the elliptic loading and
     /// the planform-shaped one, times `K`. Rectangular wing: `2S/(π l c̄) = 4/π`.
     pub fn mst_kappa(&self, eta: f64) -> f64 {
-        let eta = eta.clamp(0.0, 1.0);
-        let r = 1.0 - eta * eta;
-        let elliptic = 4.0 / std::f64::consts::PI * r.sqrt();
-        let planform = r.powf(std::f64::consts::FRAC_PI_2 * (1.0 - eta) * self.sin_sweep);
-        self.jones_ratio() * 0.5 * (elliptic + planform)
+        self.jones_ratio() * 0.5 * schrenk_sum(eta, self.sin_sweep)
     }
 
-    /// Spanwise mean of [`Planform3d::mst_kappa`] (midpoint rule, 2000 strips).
+    /// Spanwise mean of [`Planform3d::mst_kappa`].
     pub fn mst_mean(&self) -> f64 {
-        let n = 2000;
-        (0..n).map(|i| self.mst_kappa((i as f64 + 0.5) / n as f64)).sum::<f64>() / n as f64
+        span_mean(|eta| self.mst_kappa(eta))
     }
 
     /// One-pole 3-D lift deficiency (§A4): `A = ½ − cos Λ/(e η̄)` (Jones: impulsive over final
@@ -91,6 +90,43 @@ impl Planform3d {
         let weight = a.unwrap_or(0.5 - c / (e * eta));
         let pole = b.unwrap_or(0.25 * (e * eta + 2.0 * c) / ((2.0 * e - 1.0) * eta - 2.0 * c));
         LiftDeficiency { weights: vec![weight], poles: vec![pole] }
+    }
+}
+
+/// Elliptic plus planform-shaped loading of §A3.1 at `y/l = eta` (twice Schrenk's mean; its
+/// spanwise mean is 2 for an unswept rectangular wing).
+fn schrenk_sum(eta: f64, sin_sweep: f64) -> f64 {
+    let eta = eta.clamp(0.0, 1.0);
+    let r = 1.0 - eta * eta;
+    let elliptic = 4.0 / std::f64::consts::PI * r.sqrt();
+    let planform = r.powf(std::f64::consts::FRAC_PI_2 * (1.0 - eta) * sin_sweep);
+    elliptic + planform
+}
+
+/// Spanwise mean of `f(y/l)` over the semi-span (midpoint rule, 2000 strips: the `√(1 − y²/l²)`
+/// tip makes the error `O(2000^{-3/2}) ≈ 1e-5` relative).
+fn span_mean(f: impl Fn(f64) -> f64) -> f64 {
+    let n = 2000;
+    (0..n).map(|i| f((i as f64 + 0.5) / n as f64)).sum::<f64>() / n as f64
+}
+
+/// Jones' edge-velocity factor `e` for which the §A3.1 loading carries a given total steady
+/// lift (§A3.3): its spanwise mean `K(e) · S̄` equals `kappa_bar` (the lattice's
+/// `C_Lα/2π`, divided by `cos Λ` as for TST), with `S̄` the mean of Schrenk's shape. `e` enters
+/// `κ(y)` only through `K = η̄/(e η̄ + 2 cos Λ)`, so `e = S̄/κ̄ − 2 cos Λ/η̄` exactly.
+///
+/// # Errors
+/// [`AeroError::OutOfRange`] when that `e` is outside Jones' range `[1, 2]` (the range a case
+/// number must have), or `kappa_bar` is not positive and finite.
+pub fn matched_edge_factor(kappa_bar: f64, normal_aspect_ratio: f64, cos_sweep: f64, sin_sweep: f64) -> Result<f64, AeroError> {
+    let shape_mean = span_mean(|eta| 0.5 * schrenk_sum(eta, sin_sweep));
+    let e = shape_mean / kappa_bar - 2.0 * cos_sweep / normal_aspect_ratio;
+    if kappa_bar > 0.0 && (1.0..=2.0).contains(&e) {
+        Ok(e)
+    } else {
+        Err(AeroError::OutOfRange(format!(
+            "wing.edge_velocity_factor = \"vlm\": the vortex lattice's lift-slope ratio κ̄ = {kappa_bar:.4} (η̄ = {normal_aspect_ratio:.3}) would need e = {e:.4}, outside Jones' range [1, 2] (§A3.3); give a number instead"
+        )))
     }
 }
 
@@ -138,6 +174,10 @@ impl Scaling {
                     (y_mid.iter().map(|&s| lattice.kappa_at(s * c) / c).collect(), "MST, vortex-lattice κ(y)".into())
                 }
             },
+        };
+        let source = match case.wing.edge_velocity_factor {
+            Some(EdgeVelocityFactor::Vlm) => format!("{source}; e = {:.4} from the vortex lattice (§A3.3)", planform.edge_factor),
+            _ => source,
         };
         Ok(Scaling { kappa, lift_deficiency, source })
     }

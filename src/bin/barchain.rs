@@ -22,7 +22,7 @@ mod sweep;
 const CASE_HELP: &str = "\
 CASE FILE (TOML; chord fractions from the leading edge, SI units):
   name, density [kg/m³]
-  [wing]       semi_span [m], chord [m], sweep_deg (0), edge_velocity_factor (TST/MST only),
+  [wing]       semi_span [m], chord [m], sweep_deg (0), edge_velocity_factor = number | \"vlm\" (TST/MST),
                lift_slope (2π), sweep_root = \"rotated\" | \"streamwise\" (rotated)
   [structure]  mass [kg/m], inertia [kg·m, about the CG], x_cg, x_ea, EI, GJ [N·m²]
                or [[structure.station]] rows (y plus the same fields; linear in y; 0..semi_span)

@@ -2,7 +2,7 @@
 //! `structure.EI`, `structure.station.2.GJ`, `structure.point_mass.0.mass`, `analysis.segments` …
 //! used by `--set` and by sweep axes.
 
-use super::{Case, CaseError, KappaSource, SpanPosition};
+use super::{Case, CaseError, EdgeVelocityFactor, KappaSource, SpanPosition};
 
 /// A mutable handle on one numeric field.
 enum Slot<'a> {
@@ -11,6 +11,7 @@ enum Slot<'a> {
     Count(&'a mut usize),
     Position(&'a mut SpanPosition, f64),
     Kappa(&'a mut KappaSource),
+    Edge(&'a mut Option<EdgeVelocityFactor>),
 }
 
 impl Case {
@@ -54,7 +55,7 @@ impl Case {
                 "semi_span" => Slot::Real(&mut self.wing.semi_span),
                 "chord" => Slot::Real(&mut self.wing.chord),
                 "sweep_deg" => Slot::Real(&mut self.wing.sweep_deg),
-                "edge_velocity_factor" => Slot::Optional(&mut self.wing.edge_velocity_factor),
+                "edge_velocity_factor" => Slot::Edge(&mut self.wing.edge_velocity_factor),
                 "lift_slope" => Slot::Real(&mut self.wing.lift_slope),
                 _ => return Err(unknown_err()),
             },
@@ -119,7 +120,7 @@ impl Case {
     }
 
     /// The current value of a numeric field. Fields that are unset and have no numeric default
-    /// (an optional `edge_velocity_factor`, a `"vlm"` κ̄) are an error naming the field.
+    /// (an optional or `"vlm"` `edge_velocity_factor`, a `"vlm"` κ̄) are an error naming the field.
     pub fn get(&self, path: &str) -> Result<f64, CaseError> {
         let mut copy = self.clone();
         let unset = || CaseError::Invalid {
@@ -136,6 +137,8 @@ impl Case {
             Slot::Position(p, span) => Ok(p.metres(span)),
             Slot::Kappa(KappaSource::Value(v)) => Ok(*v),
             Slot::Kappa(_) => Err(unset()),
+            Slot::Edge(Some(EdgeVelocityFactor::Value(v))) => Ok(*v),
+            Slot::Edge(_) => Err(unset()),
         }
     }
 
@@ -147,6 +150,7 @@ impl Case {
             Slot::Optional(v) => *v = Some(value),
             Slot::Position(p, _) => *p = SpanPosition::At(value),
             Slot::Kappa(k) => *k = KappaSource::Value(value),
+            Slot::Edge(e) => *e = Some(EdgeVelocityFactor::Value(value)),
             Slot::Count(v) => {
                 if !(value.is_finite() && value >= 0.0 && value.fract() == 0.0 && value <= 1e9) {
                     return Err(CaseError::Invalid {

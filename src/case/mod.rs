@@ -6,7 +6,7 @@ mod schema;
 mod validate;
 
 pub use schema::{
-    AeroOptions, Analysis, Case, KappaSource, MstSource, PointMass, Section, SpanPosition,
+    AeroOptions, Analysis, Case, EdgeVelocityFactor, KappaSource, MstSource, PointMass, Section, SpanPosition,
     SpeedRange, Station, Structure, SweepRoot, Wing,
 };
 

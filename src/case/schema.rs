@@ -33,8 +33,8 @@ pub struct Wing {
     /// Sweep angle `Λ` of the elastic axis, positive back [deg].
     #[serde(default)]
     pub sweep_deg: f64,
-    /// Edge-velocity factor `e` (§A3; needed by TST/MST only).
-    pub edge_velocity_factor: Option<f64>,
+    /// Edge-velocity factor `e` (§A3; needed by TST/MST only): a number or `"vlm"` (§A3.3).
+    pub edge_velocity_factor: Option<EdgeVelocityFactor>,
     /// Section lift slope `C̄_lα` normal to the elastic axis [1/rad].
     #[serde(default = "two_pi")]
     pub lift_slope: f64,
@@ -251,6 +251,32 @@ impl<'de> Deserialize<'de> for KappaSource {
             KappaSource::Value,
             &[("formula", KappaSource::Formula), ("vlm", KappaSource::Vlm)],
         )
+    }
+}
+
+/// Jones' edge-velocity factor `e` (§A3): a number, or the `e` that matches barchain's own
+/// vortex lattice (§A3.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EdgeVelocityFactor {
+    /// A number given in the case.
+    Value(f64),
+    /// Solved so that the §A3.1 loading carries the lattice's steady lift (§A3.3).
+    Vlm,
+}
+
+impl Serialize for EdgeVelocityFactor {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            EdgeVelocityFactor::Value(v) => s.serialize_f64(*v),
+            EdgeVelocityFactor::Vlm => s.serialize_str("vlm"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for EdgeVelocityFactor {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let expecting = "wing.edge_velocity_factor: a number in [1, 2] or \"vlm\"";
+        number_or_keyword(d, expecting, EdgeVelocityFactor::Value, &[("vlm", EdgeVelocityFactor::Vlm)])
     }
 }
 

@@ -70,7 +70,7 @@ impl Case {
         if !(w.sweep_deg.is_finite() && w.sweep_deg.abs() < 80.0) {
             return Err(invalid("wing.sweep_deg", w.sweep_deg, "must be a finite angle in (-80, 80) degrees"));
         }
-        if let Some(e) = w.edge_velocity_factor {
+        if let Some(super::EdgeVelocityFactor::Value(e)) = w.edge_velocity_factor {
             if !(e.is_finite() && (1.0..=2.0).contains(&e)) {
                 return Err(invalid("wing.edge_velocity_factor", e, "must be in [1, 2] (Jones' edge-velocity factor)"));
             }

@@ -7,7 +7,8 @@ use barchain::aero::StripTheory::{self, Mst, Sst, Tst};
 use barchain::case::Case;
 use barchain::flutter::{analyse, divergence_speed, Method};
 use barchain::statics::{
-    effective_inertia_increments, quasi_linear_flutter, QuasiLinear, QuasiLinearOptions, StaticBasis, StaticProblem,
+    effective_inertia_increments, linear_range_warning, quasi_linear_flutter, QuasiLinear, QuasiLinearOptions, StaticBasis,
+    StaticProblem,
 };
 use barchain::structure::BarChain;
 use barchain::{Error, Wing};
@@ -420,4 +421,50 @@ fn flutter_cli_needs_both_alpha_and_quasi_linear_and_reports_the_wind_off_freque
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     assert_close("CLI V9 SQU", v["flutter"]["speed_m_s"].as_f64().expect("flutter"), 57.65, 0.003);
     assert_eq!(v["quasi_linear"]["wind_off"].as_array().expect("wind-off").len(), 3 * 80);
+}
+
+#[test]
+fn default_static_speeds_stop_at_nine_tenths_of_divergence_in_round_steps() {
+    for (name, theory) in [("goland", Sst), ("loring", Sst), ("pazy", Mst)] {
+        let p = problem(&case(name, &[]), theory);
+        let u_d = p.divergence_m_s.expect("the benchmark wings diverge");
+        let defaults = p.default_speeds();
+        let (step, last) = (defaults.speeds[0], *defaults.speeds.last().expect("speeds"));
+        let mantissa = step / 10f64.powf(step.log10().floor());
+        assert!([1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-9), "{name}: step {step} is not 1–2–5");
+        assert!(defaults.speeds.windows(2).all(|w| (w[1] - w[0] - step).abs() <= 1e-9 * step), "{name}: uneven");
+        assert!(last <= 0.9 * u_d && last > 0.9 * u_d - step, "{name}: last {last} vs 0.9 U_D = {}", 0.9 * u_d);
+        assert!((5..=20).contains(&defaults.speeds.len()), "{name}: {} speeds", defaults.speeds.len());
+        assert!(defaults.note.contains(&format!("{u_d:.1} m/s")), "{name}: {}", defaults.note);
+    }
+}
+
+#[test]
+fn deflections_beyond_a_tenth_of_the_span_are_warned_about() {
+    // Loring, SST, α = 1°: its tip rises 8.1 % of the semi-span at 50 m/s and 12.1 % at 60 m/s
+    // (printed by `barchain static cases/loring.toml --alpha 1`); the largest |w| is the tip's.
+    let c = case("loring", &[]);
+    let (p, span, alpha) = (problem(&c, Sst), c.wing.semi_span, 1f64.to_radians());
+    let (inside, outside) = (p.solve(50.0, alpha).expect("static"), p.solve(60.0, alpha).expect("static"));
+    assert_eq!(outside.max_deflection_m(), outside.tip_deflection_m());
+    assert!((0.07..0.1).contains(&(inside.tip_deflection_m() / span)) && (0.1..0.13).contains(&(outside.tip_deflection_m() / span)));
+    assert_eq!(linear_range_warning(std::slice::from_ref(&inside), span), None);
+    let warning = linear_range_warning(&[inside, outside], span).expect("60 m/s is beyond 10 %");
+    assert!(warning.contains("from 60.000 m/s") && warning.contains("10 % of the semi-span"), "{warning}");
+}
+
+#[test]
+fn static_command_by_default_stops_short_of_divergence_and_says_so() {
+    let out = barchain(&["static", "cases/loring.toml", "--alpha", "1", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let u_d = v["divergence"]["speed_m_s"].as_f64().expect("divergence");
+    let speeds = v["speeds"].as_array().expect("speeds");
+    let top = speeds.last().and_then(|s| s["speed_m_s"].as_f64()).expect("a speed");
+    assert!(top <= 0.9 * u_d, "top {top} vs U_D {u_d}");
+    assert!(v["speeds_note"].as_str().expect("note").contains("0.9 U_D"), "{}", v["speeds_note"]);
+    assert!(v["warnings"][0].as_str().expect("warning").contains("10 % of the semi-span"), "{}", v["warnings"]);
+    let given = barchain(&["static", "cases/loring.toml", "--alpha", "0.01", "--speeds", "10:20:10", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&given.stdout).expect("one JSON object");
+    assert!(v["speeds_note"].is_null() && v["warnings"].as_array().is_some_and(|w| w.is_empty()), "{v}");
 }

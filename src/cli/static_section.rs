@@ -9,7 +9,7 @@ use barchain::case::Case;
 use barchain::flutter::{analyse, Flow, Method, Stability};
 use barchain::study::{flutter_report_json, flutter_speeds};
 use barchain::section::{TypicalSection, DEFAULT_SPAN_FRACTION};
-use barchain::statics::{quasi_linear_flutter, static_response_plot, QuasiLinear, QuasiLinearOptions, StaticProblem, StaticResponse};
+use barchain::statics::{linear_range_warning, quasi_linear_flutter, static_response_plot, QuasiLinear, QuasiLinearOptions, StaticProblem, StaticResponse};
 use barchain::{report, Error, Wing};
 use clap::Args;
 use serde_json::{json, Value};
@@ -26,10 +26,10 @@ pub(super) struct StaticArgs {
     /// Strip theory of the steady airload: sst (2-D), tst (uniform κ̄), mst (spanwise κ(y)).
     #[arg(long, value_enum, default_value = "sst")]
     aero: AeroArg,
-    /// Speeds FROM:TO:STEP in m/s, all below divergence. Default: about ten round speeds below the static divergence.
+    /// Speeds FROM:TO:STEP in m/s, all below divergence. Default: about ten round speeds up to 0.9 × the static divergence speed.
     #[arg(long, value_name = "FROM:TO:STEP")]
     speeds: Option<String>,
-    /// Print one JSON object {case, aero, alpha_deg, speeds: [{speed_m_s, tip_deflection_m, tip_twist_deg, root_bending_moment_n_m, y, bending_m, torsion_deg}], divergence, normalisation, version}.
+    /// Print one JSON object {case, aero, alpha_deg, speeds: [{speed_m_s, tip_deflection_m, tip_twist_deg, root_bending_moment_n_m, y, bending_m, torsion_deg}], divergence, normalisation, speeds_note, warnings, version}.
     #[arg(long)]
     json: bool,
     /// Write the spanwise responses as CSV (speed_m_s, y_m, bending_m, torsion_deg, y_over_span, bending_over_span, torsion_over_alpha).
@@ -99,12 +99,6 @@ fn print_json(value: &Value) -> Result<(), Error> {
     Ok(())
 }
 
-/// The largest 1–2–5 step not above `x`.
-fn round_step(x: f64) -> f64 {
-    let decade = 10f64.powf(x.log10().floor());
-    [5.0, 2.0, 1.0].into_iter().map(|m| m * decade).find(|s| *s <= x).unwrap_or(decade)
-}
-
 /// `barchain static`.
 pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
     super::outputs::check_table_and_plot(("--csv", &args.csv), &args.plot, &args.case.case)?;
@@ -115,12 +109,11 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
     let theory = theory_of(args.aero);
     let problem = StaticProblem::for_case(&case, theory)?;
     let divergence = problem.divergence_m_s;
-    let speeds = match &args.speeds {
-        Some(text) => parse_speeds(text)?,
+    let (speeds, speeds_note) = match &args.speeds {
+        Some(text) => (parse_speeds(text)?, None),
         None => {
-            let top = divergence.unwrap_or(problem.divergence_scan_limit_m_s / 2.0);
-            let step = round_step(top / 10.0);
-            (1..).map(|k| k as f64 * step).take_while(|u| *u < top * (1.0 - 1e-6)).take(20).collect()
+            let defaults = problem.default_speeds();
+            (defaults.speeds, Some(defaults.note))
         }
     };
     let beyond = |u_d: f64| speeds.iter().copied().find(|u| *u >= u_d * (1.0 - 1e-9)).map(|bad| (u_d, bad));
@@ -138,6 +131,7 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
         barchain::ensure_finite(&format!("the static response at {} m/s", r.speed_m_s), fields.into_iter().flatten().copied().chain(totals))?;
     }
     let span = case.wing.semi_span;
+    let warning = linear_range_warning(&responses, span);
     let aero = format!("{:?}", args.aero).to_lowercase();
     if let Some(path) = &args.csv {
         let mut text = String::from("speed_m_s,y_m,bending_m,torsion_deg,y_over_span,bending_over_span,torsion_over_alpha\n");
@@ -188,6 +182,8 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
             "speeds": speeds_json,
             "divergence": divergence_json,
             "normalisation": "y: segment midpoints [m]; bending ζ at the midpoints [m]; the plot shows y/l, ζ/l and θ/α (l the semi-span)",
+            "speeds_note": speeds_note,
+            "warnings": warning.iter().collect::<Vec<_>>(),
             "version": barchain::VERSION,
         }))
     } else {
@@ -207,6 +203,12 @@ pub(super) fn static_command(args: StaticArgs) -> Result<(), Error> {
         match divergence {
             Some(u) => println!("static divergence: {u:.3} m/s (full-order)"),
             None => println!("static divergence: none below {:.1} m/s", problem.divergence_scan_limit_m_s),
+        }
+        if let Some(note) = &speeds_note {
+            println!("note: {note}");
+        }
+        if let Some(warning) = &warning {
+            println!("warning: {warning}");
         }
         Ok(())
     }

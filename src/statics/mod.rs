@@ -23,8 +23,10 @@
 
 mod plot;
 mod quasi_linear;
+mod range;
 
 pub use plot::static_response_plot;
+pub use range::{linear_range_warning, DefaultSpeeds, DEFAULT_TOP_FRACTION, LINEAR_DEFLECTION_LIMIT};
 pub use quasi_linear::{
     effective_inertia_increments, quasi_linear_flutter, SpeedModel, QuasiLinear, QuasiLinearOptions, QuasiLinearResult, WindOffPoint,
 };

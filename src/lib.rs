@@ -8,6 +8,7 @@
 pub mod aero;
 pub mod case;
 pub mod eig;
+pub mod error;
 pub mod flutter;
 pub mod gradient;
 #[cfg(feature = "gpu")]
@@ -20,7 +21,8 @@ pub mod study;
 pub mod sweep;
 pub mod wing;
 
-pub use wing::{ensure_finite, Error, Wing};
+pub use error::{ensure_finite, Error};
+pub use wing::Wing;
 
 /// The crate version printed in every JSON output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -68,7 +68,7 @@ impl TypicalSection {
     /// bodies included; `ς` from `analysis.damping_ratio`.
     pub fn from_case(case: &Case, span_fraction: f64) -> Result<TunedSection, Error> {
         if !(span_fraction > 0.0 && span_fraction <= 1.0) {
-            return Err(Error::Usage(format!("section station {span_fraction}: the span fraction must be in (0, 1]")));
+            return Err(Error::Invalid(format!("section station {span_fraction}: the span fraction must be in (0, 1]")));
         }
         let mut chain = BarChain::from_case(case, case.analysis.segments);
         chain.segments.iter_mut().for_each(|s| s.x_cg = 0.0);
@@ -79,7 +79,7 @@ impl TypicalSection {
             modes.info.iter().zip(&modes.omega).find(|(m, _)| (m.bending_fraction >= 0.5) == bending).map(|(_, w)| *w)
         };
         let (Some(omega_b), Some(omega_t)) = (first(true), first(false)) else {
-            return Err(Error::Usage(format!(
+            return Err(Error::Invalid(format!(
                 "typical section: no first bending and first torsion mode among the lowest {count} uncoupled modes"
             )));
         };
@@ -131,7 +131,7 @@ impl TypicalSection {
     /// MST is refused: a single section has no spanwise loading to shape (Appendix B).
     pub fn modal_model(&self, case: &Case, theory: StripTheory) -> Result<(ModalModel, Modes, Scaling), Error> {
         if theory == StripTheory::Mst {
-            return Err(Error::Usage(
+            return Err(Error::Invalid(
                 "the typical section has no spanwise loading: MST does not apply (Appendix B); use --aero sst or tst".into(),
             ));
         }
@@ -164,11 +164,11 @@ impl TypicalSection {
         ];
         for (what, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(Error::Usage(format!("typical section: {what} = {v} must be positive and finite")));
+                return Err(Error::Invalid(format!("typical section: {what} = {v} must be positive and finite")));
             }
         }
         if !(self.plunge_damping >= 0.0 && self.pitch_damping >= 0.0 && self.x_cg.is_finite()) {
-            return Err(Error::Usage("typical section: dampers must be ≥ 0 and x_cg finite".into()));
+            return Err(Error::Invalid("typical section: dampers must be ≥ 0 and x_cg finite".into()));
         }
         Ok(())
     }

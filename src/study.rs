@@ -1,8 +1,8 @@
 //! One flutter study as the command line and the Python package run it: the speed grid
-//! (`--speeds FROM:TO:STEP`, the case's `analysis.speeds`, or the default up to twice the
+//! (`--speeds`, the case's `analysis.speeds`, or the default up to twice the
 //! divergence speed), the finiteness checks of a result, and the `flutter --json` object.
 
-use crate::case::Case;
+use crate::case::{Case, SpeedRange};
 use crate::flutter::{divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::structure::ModeInfo;
 use crate::{report, Error};
@@ -13,46 +13,35 @@ pub fn method_for(method: Option<Method>, flow: Flow) -> Result<Method, Error> {
         (None | Some(Method::Pk), Flow::Unsteady) => Ok(Method::Pk),
         (None | Some(Method::P), Flow::Squ) => Ok(Method::P),
         (Some(Method::Ss), Flow::Unsteady) => Ok(Method::Ss),
-        (Some(Method::P), Flow::Unsteady) => Err(Error::Usage(
+        (Some(Method::P), Flow::Unsteady) => Err(Error::Invalid(
             "--method p is the SQU p method: use --flow squ, or --method ss for the unsteady lag-state p method".into(),
         )),
-        (Some(_), Flow::Squ) => Err(Error::Usage("--flow squ is solved by --method p only".into())),
+        (Some(_), Flow::Squ) => Err(Error::Invalid("--flow squ is solved by --method p only".into())),
     }
 }
 
-/// Parses `FROM:TO:STEP` (m/s) into the speed grid, refusing what [`crate::case::validate_speeds`] refuses.
-pub fn parse_speeds(text: &str) -> Result<Vec<f64>, Error> {
-    let bad = |why: &str| Error::Usage(format!("--speeds `{text}`: {why} (expected FROM:TO:STEP in m/s, e.g. 1:300:1)"));
-    let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not numbers"))?;
-    let [from, to, step] = parts[..] else { return Err(bad("need three numbers")) };
-    crate::case::validate_speeds("--speeds", from, to, step).map_err(|(_, v, why)| bad(&format!("{v}: {why}")))?;
-    Ok(speed_grid(from.max(1e-3), to, step))
-}
-
-/// `from, from + step, …` up to and including `to` (within a rounding tolerance).
-pub fn speed_grid(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let count = ((to - from) / step + 1e-9).floor() as usize + 1;
-    (0..count).map(|i| from + i as f64 * step).collect()
+/// The speeds of `range` [m/s], a zero first speed moved to 1 mm/s (the solvers scale by `U`).
+pub fn speed_grid(range: SpeedRange) -> Vec<f64> {
+    SpeedRange { from: range.from.max(1e-3), ..range }.speeds_m_s()
 }
 
 /// `--speeds`, else the case's `analysis.speeds`, else 1 : (2 × divergence or 400) : 1 m/s.
-pub fn flutter_speeds(text: Option<&str>, case: &Case, model: &ModalModel) -> Result<Vec<f64>, Error> {
-    let speeds = match (text, case.analysis.speeds) {
-        (Some(text), _) => parse_speeds(text)?,
-        (None, Some(r)) => speed_grid(r.from.max(1e-3), r.to, r.step),
-        (None, None) => {
+pub fn flutter_speeds(range: Option<SpeedRange>, case: &Case, model: &ModalModel) -> Result<Vec<f64>, Error> {
+    let speeds = match range.or(case.analysis.speeds) {
+        Some(range) => speed_grid(range),
+        None => {
             let divergence = divergence_speed(model)?;
             let top = divergence.map_or(400.0, |u| (2.0 * u).ceil());
             if top.is_nan() || top > crate::case::MAX_SPEEDS as f64 {
-                return Err(Error::Usage(format!(
+                return Err(Error::Invalid(format!(
                     "the default speed grid 1 : 2 × divergence ({:.4e} m/s) : 1 m/s would hold {top:.4e} speeds, more than the {} allowed: give --speeds FROM:TO:STEP (or analysis.speeds) for this case",
                     divergence.unwrap_or(f64::NAN), crate::case::MAX_SPEEDS
                 )));
             }
-            speed_grid(1.0, top, 1.0)
+            speed_grid(SpeedRange { from: 1.0, to: top, step: 1.0 })
         }
     };
-    crate::case::validate_work(speeds.len(), case.analysis.modes).map_err(Error::Usage)?;
+    crate::case::validate_work(speeds.len(), case.analysis.modes).map_err(Error::Invalid)?;
     Ok(speeds)
 }
 

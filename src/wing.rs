@@ -1,64 +1,10 @@
 //! The single-analysis pipeline: case → bar chain → modes → 3-D scaling → modal model (§F1).
 
-use crate::aero::{modal_model, AeroError, Scaling, StripTheory};
-use crate::case::{Case, CaseError};
-use crate::flutter::{FlutterError, ModalModel};
-use crate::structure::{BarChain, ModeError, ModeSolver, Modes};
-
-/// Any failure of an analysis, with its exit code.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// Bad case input.
-    #[error(transparent)]
-    Case(#[from] CaseError),
-    /// Mode extraction failed.
-    #[error("mode extraction failed: {0}")]
-    Modes(#[from] ModeError),
-    /// The aerodynamic model was refused.
-    #[error("aerodynamics: {0}")]
-    Aero(#[from] AeroError),
-    /// A stability solver failed.
-    #[error("stability analysis failed: {0}")]
-    Flutter(#[from] FlutterError),
-    /// Bad command-line input not tied to a case field.
-    #[error("{0}")]
-    Usage(String),
-    /// Output could not be written.
-    #[error("{0}")]
-    Output(String),
-    /// An analysis produced a non-finite number (never printed at exit 0).
-    #[error("analysis failed: {0}")]
-    NonFinite(String),
-    /// A sweep failed (spec, dataset, resume, shard, merge).
-    #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
-}
-
-impl Error {
-    /// 2 for bad input (case, refused aero model, usage, spec, run setting, output location,
-    /// a locked output, a refused resume or merge), 1 for an analysis or I/O that fails; 0 for
-    /// a `--resume` of a finished dataset (nothing to do).
-    pub fn exit_code(&self) -> u8 {
-        use crate::sweep::SweepError as S;
-        match self {
-            Error::Case(_) | Error::Aero(_) | Error::Usage(_) => 2,
-            Error::Sweep(S::AlreadyComplete { .. }) => 0,
-            Error::Sweep(
-                S::Parse { .. } | S::Invalid { .. } | S::Setting { .. } | S::Output { .. } | S::Locked { .. } | S::Dataset { .. },
-            ) => 2,
-            _ => 1,
-        }
-    }
-}
-
-/// Refuses non-finite `values` of an output (`what` names it): a result with NaN or ∞ in it is
-/// a failed analysis ([`Error::NonFinite`], exit 1), never printed as a success.
-pub fn ensure_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), Error> {
-    match values.into_iter().find(|v| !v.is_finite()) {
-        Some(bad) => Err(Error::NonFinite(format!("{what} came out as {bad}: the case is beyond what the solvers resolve"))),
-        None => Ok(()),
-    }
-}
+use crate::aero::{modal_model, Scaling, StripTheory};
+use crate::case::Case;
+use crate::flutter::ModalModel;
+use crate::structure::{BarChain, ModeSolver, Modes};
+use crate::Error;
 
 /// A wing ready for stability analysis.
 #[derive(Clone, Debug)]

@@ -141,8 +141,8 @@ fn section_refuses_modified_strip_theory() {
     let c = case("pazy", &[]);
     let section = TypicalSection::from_case(&c, DEFAULT_SPAN_FRACTION).expect("tuned").section;
     match section.modal_model(&c, Mst) {
-        Err(e @ Error::Usage(_)) => assert_eq!(e.exit_code(), 2),
-        other => panic!("expected a usage error, got {:?}", other.map(|_| ())),
+        Err(e @ Error::Invalid(_)) => assert!(e.is_bad_input(), "{e}"),
+        other => panic!("expected a refused request, got {:?}", other.map(|_| ())),
     }
 }
 

@@ -243,8 +243,8 @@ fn speeds_at_or_beyond_divergence_are_refused_as_bad_input() {
     assert!(p.solve(0.999 * u_d, 0.01).is_ok());
     for u in [u_d, 1.2 * u_d] {
         match p.solve(u, 0.01) {
-            Err(e @ Error::Usage(_)) => {
-                assert_eq!(e.exit_code(), 2);
+            Err(e @ Error::Invalid(_)) => {
+                assert!(e.is_bad_input(), "{e}");
                 assert!(e.to_string().contains("divergence"), "{e}");
             }
             other => panic!("expected refusal at {u}, got {:?}", other.map(|r| r.tip_twist_rad())),

@@ -286,6 +286,8 @@ fn merge_refuses_a_missing_shard_unless_allowed_and_prints_a_summary() {
     let allowed = run(dir.path(), &["merge", "part0.csv", "part2.csv", "--out", "all.csv", "--allow-missing"]);
     assert_eq!(allowed.status.code(), Some(0), "{}", stderr(&allowed));
     let summary = String::from_utf8_lossy(&allowed.stdout);
-    assert_eq!(summary.trim(), "all.csv: 32 rows of 48 designs from 2 parts (backends cpu); 16 designs missing: 1-46 step 3; plot all.svg");
+    let first = summary.lines().next().unwrap_or_default();
+    assert_eq!(first, "all.csv: 32 rows of 48 designs from 2 parts (backends cpu); 16 designs missing: 1-46 step 3; plot all.svg");
+    assert!(summary.contains("manifest all.csv.manifest.json"), "{summary}");
     refused(&run(dir.path(), &["merge", "part0.csv", "part2.csv", "--out", "part0.csv", "--allow-missing", "--force"]), &["is an input of this run"]);
 }

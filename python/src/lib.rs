@@ -21,11 +21,21 @@ use pyo3::types::PyDict;
 
 create_exception!(_barchain, AnalysisError, PyRuntimeError, "An analysis that failed (the CLI's exit code 1).");
 
-/// Bad input (exit code 2) as `ValueError`, anything else as `AnalysisError`, with the CLI's message.
+/// Bad input (the CLI's exit code 2) as `ValueError`, anything else as `AnalysisError`, with the CLI's message.
 fn py_err(e: Error) -> PyErr {
-    match e.exit_code() {
-        2 => PyValueError::new_err(e.to_string()),
-        _ => AnalysisError::new_err(e.to_string()),
+    raised(e.is_bad_input(), e.to_string())
+}
+
+/// [`py_err`] for a sweep's error.
+fn py_sweep_err(e: SweepError) -> PyErr {
+    raised(e.is_bad_input(), e.to_string())
+}
+
+fn raised(bad_input: bool, message: String) -> PyErr {
+    if bad_input {
+        PyValueError::new_err(message)
+    } else {
+        AnalysisError::new_err(message)
     }
 }
 
@@ -133,7 +143,7 @@ fn theory_named(aero: &str) -> Result<StripTheory, Error> {
         "sst" => Ok(StripTheory::Sst),
         "tst" => Ok(StripTheory::Tst),
         "mst" => Ok(StripTheory::Mst),
-        _ => Err(Error::Usage(format!("aero = {aero:?}: use \"sst\", \"tst\" or \"mst\""))),
+        _ => Err(Error::Invalid(format!("aero = {aero:?}: use \"sst\", \"tst\" or \"mst\""))),
     }
 }
 
@@ -141,7 +151,7 @@ fn flow_named(flow: &str) -> Result<Flow, Error> {
     match flow {
         "unsteady" => Ok(Flow::Unsteady),
         "squ" => Ok(Flow::Squ),
-        _ => Err(Error::Usage(format!("flow = {flow:?}: use \"unsteady\" or \"squ\""))),
+        _ => Err(Error::Invalid(format!("flow = {flow:?}: use \"unsteady\" or \"squ\""))),
     }
 }
 
@@ -150,7 +160,7 @@ fn method_named(method: &str) -> Result<Method, Error> {
         "pk" => Ok(Method::Pk),
         "p" => Ok(Method::P),
         "ss" => Ok(Method::Ss),
-        _ => Err(Error::Usage(format!("method = {method:?}: use \"pk\", \"p\" or \"ss\""))),
+        _ => Err(Error::Invalid(format!("method = {method:?}: use \"pk\", \"p\" or \"ss\""))),
     }
 }
 
@@ -165,15 +175,15 @@ fn speeds_of(speeds: Option<Speeds>, case: &Case, wing: &Wing) -> Result<Vec<f64
     match speeds {
         Some(Speeds::List(list)) => {
             if let Some(i) = (0..list.len()).find(|&i| !(list[i].is_finite() && list[i] > 0.0) || (i > 0 && list[i] <= list[i - 1])) {
-                return Err(Error::Usage(format!("speeds[{i}] = {}: give finite, positive, strictly increasing speeds in m/s", list[i])));
+                return Err(Error::Invalid(format!("speeds[{i}] = {}: give finite, positive, strictly increasing speeds in m/s", list[i])));
             }
             if list.is_empty() {
-                return Err(Error::Usage("speeds = []: give at least one speed in m/s".into()));
+                return Err(Error::Invalid("speeds = []: give at least one speed in m/s".into()));
             }
-            barchain::case::validate_work(list.len(), case.analysis.modes).map_err(Error::Usage)?;
+            barchain::case::validate_work(list.len(), case.analysis.modes).map_err(Error::Invalid)?;
             Ok(list)
         }
-        Some(Speeds::Range(text)) => study::flutter_speeds(Some(&text), case, &wing.model),
+        Some(Speeds::Range(text)) => study::flutter_speeds(Some(text.parse().map_err(|e| Error::Invalid(format!("speeds {e}")))?), case, &wing.model),
         None => study::flutter_speeds(None, case, &wing.model),
     }
 }
@@ -264,13 +274,13 @@ fn sweep(
                     SweepError::Evaluator { message }
                 })
             };
-            let outcome = run_spec(&run, &parsed, choice, on_chunk)?;
+            let outcome = run_spec(&run, &parsed, choice, |_| (), on_chunk)?;
             if plot && outcome.manifest.is_some() {
                 barchain::sweep::write_summary_plot(&out, &parsed)?;
             }
-            Ok::<_, Error>(outcome)
+            Ok::<_, SweepError>(outcome)
         })
-        .map_err(|e| stopped.lock().unwrap_or_else(|p| p.into_inner()).take().unwrap_or_else(|| py_err(e)))?;
+        .map_err(|e| stopped.lock().unwrap_or_else(|p| p.into_inner()).take().unwrap_or_else(|| py_sweep_err(e)))?;
     outcome
         .manifest
         .map(|m| to_py(py, &serde_json::to_value(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?))

@@ -281,16 +281,42 @@ pub struct AeroOptions {
     pub deficiency_b: Option<f64>,
 }
 
-/// A speed range `from..=to` in steps of `step` [m/s].
+/// A speed range `from..=to` in steps of `step` [m/s]: a case's `analysis.speeds`, a sweep
+/// spec's `speeds`, the command line's `--speeds FROM:TO:STEP`.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedRange {
     /// First speed [m/s].
     pub from: f64,
-    /// Last speed [m/s].
+    /// Last speed (included when it lies on the step) [m/s].
     pub to: f64,
     /// Step [m/s].
     pub step: f64,
+}
+
+impl SpeedRange {
+    /// Number of speeds, at least 1 (`to` counts when it is within 1e-9 steps of the grid).
+    pub fn count(&self) -> usize {
+        ((self.to - self.from) / self.step + 1e-9).floor() as usize + 1
+    }
+
+    /// The speeds [m/s], computed as `from + i·step` (no accumulated rounding).
+    pub fn speeds_m_s(&self) -> Vec<f64> {
+        (0..self.count()).map(|i| self.from + i as f64 * self.step).collect()
+    }
+}
+
+impl std::str::FromStr for SpeedRange {
+    type Err = String;
+
+    /// Parses `FROM:TO:STEP` [m/s], refusing what [`super::validate_speeds`] refuses.
+    fn from_str(text: &str) -> Result<SpeedRange, String> {
+        let bad = |why: &str| format!("`{text}`: {why} (expected FROM:TO:STEP in m/s, e.g. 1:300:1)");
+        let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not numbers"))?;
+        let [from, to, step] = parts[..] else { return Err(bad("need three numbers")) };
+        super::validate_speeds("--speeds", from, to, step).map_err(|(_, v, why)| bad(&format!("{v}: {why}")))?;
+        Ok(SpeedRange { from, to, step })
+    }
 }
 
 /// The `[analysis]` table.

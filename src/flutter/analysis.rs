@@ -16,7 +16,7 @@ use serde::Serialize;
 use std::f64::consts::TAU;
 
 /// Stability method (§F2–§F4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// p-k with harmonic unsteady aero (§F3).

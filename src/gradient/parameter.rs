@@ -49,7 +49,7 @@ impl Parameter {
     /// Parse one parameter: a field path, or fields joined by `+` (scaled together).
     pub fn parse(text: &str, case: &Case) -> Result<Parameter, Error> {
         let fields: Vec<String> = text.split('+').map(|f| f.trim().to_owned()).collect();
-        let usage = |why: &str| Error::Usage(format!("gradient parameter `{text}`: {why}"));
+        let usage = |why: &str| Error::Invalid(format!("gradient parameter `{text}`: {why}"));
         for field in &fields {
             let value = case.get(field)?;
             if field.starts_with("analysis.segments") || field.starts_with("analysis.modes") {

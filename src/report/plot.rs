@@ -30,6 +30,9 @@ pub fn ensure_font() -> Result<(), String> {
                         return Ok(());
                     }
                 }
+                if from_env.as_deref() == Some(path) {
+                    eprintln!("warning: BARCHAIN_FONT={path} is not a readable TrueType font; looking for a system font instead");
+                }
             }
             Err("figures need a TrueType font for their text: install fonts-dejavu-core or set BARCHAIN_FONT=/path/to/font.ttf".into())
         })

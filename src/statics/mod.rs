@@ -130,7 +130,7 @@ impl StaticProblem {
     /// The steady problem of a discretised chain with per-segment scaling `κ_i`.
     pub fn new(case: &Case, chain: &BarChain, scaling: &Scaling) -> Result<StaticProblem, Error> {
         if scaling.kappa.len() != chain.len() {
-            return Err(Error::Usage(format!(
+            return Err(Error::Invalid(format!(
                 "static problem: {} scaling values for {} segments",
                 scaling.kappa.len(),
                 chain.len()
@@ -295,11 +295,11 @@ impl StaticProblem {
     /// static divergence speed (the system is singular there and meaningless beyond).
     pub fn solve(&self, speed_m_s: f64, alpha_rad: f64) -> Result<StaticResponse, Error> {
         if !(speed_m_s.is_finite() && speed_m_s >= 0.0 && alpha_rad.is_finite()) {
-            return Err(Error::Usage(format!("static response: speed {speed_m_s} m/s and incidence {alpha_rad} rad must be finite, speed ≥ 0")));
+            return Err(Error::Invalid(format!("static response: speed {speed_m_s} m/s and incidence {alpha_rad} rad must be finite, speed ≥ 0")));
         }
         if let Some(u_d) = self.divergence_m_s {
             if speed_m_s >= u_d * (1.0 - 1e-9) {
-                return Err(Error::Usage(format!(
+                return Err(Error::Invalid(format!(
                     "static response refused at {speed_m_s:.3} m/s: at or beyond the static divergence speed {u_d:.3} m/s, where the steady aeroelastic system is singular (§N)"
                 )));
             }
@@ -311,7 +311,7 @@ impl StaticProblem {
         let mut tip = self.march(q2, alpha_rad, root, false).tip;
         for _ in 0..MAX_REFINEMENTS {
             let Some(correction) = lu.solve(&(-tip)) else {
-                return Err(Error::Usage(format!(
+                return Err(Error::Invalid(format!(
                     "static response at {speed_m_s:.3} m/s: the steady aeroelastic system is singular (divergence)"
                 )));
             };
@@ -355,11 +355,11 @@ impl StaticProblem {
         let n = self.len();
         let nr = modes.omega.len();
         if chain.len() != n || modes.shapes.nrows() != 2 * n || model.n_modes() != nr {
-            return Err(Error::Usage("modal static response: chain, modes and model do not match".into()));
+            return Err(Error::Invalid("modal static response: chain, modes and model do not match".into()));
         }
         if let Some(u_d) = crate::flutter::divergence_speed(model)? {
             if speed_m_s >= u_d * (1.0 - 1e-9) {
-                return Err(Error::Usage(format!(
+                return Err(Error::Invalid(format!(
                     "modal static response refused at {speed_m_s:.3} m/s: at or beyond the modal divergence speed {u_d:.3} m/s"
                 )));
             }
@@ -374,7 +374,7 @@ impl StaticProblem {
             .steady_stiffness(speed_m_s)
             .lu()
             .solve(&(force * (q2 * alpha_rad)))
-            .ok_or_else(|| Error::Usage(format!("modal static response at {speed_m_s:.3} m/s: singular steady stiffness")))?;
+            .ok_or_else(|| Error::Invalid(format!("modal static response at {speed_m_s:.3} m/s: singular steady stiffness")))?;
         let x = &modes.shapes * q;
         let bending_angles: Vec<f64> = x.rows(0, n).iter().copied().collect();
         let torsion: Vec<f64> = x.rows(n, n).iter().copied().collect();

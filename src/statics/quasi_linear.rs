@@ -96,7 +96,7 @@ impl<'a> QuasiLinear<'a> {
     /// Prepare the quasi-linear analysis of `wing` (its chain, scaling and modes at rest).
     pub fn new(wing: &'a Wing, options: QuasiLinearOptions) -> Result<QuasiLinear<'a>, Error> {
         if !options.alpha_rad.is_finite() {
-            return Err(Error::Usage(format!("incidence {} rad is not finite", options.alpha_rad)));
+            return Err(Error::Invalid(format!("incidence {} rad is not finite", options.alpha_rad)));
         }
         let problem = StaticProblem::new(&wing.case, &wing.chain, &wing.scaling)?;
         Ok(QuasiLinear { wing, problem, options, cache: RefCell::new(Vec::new()) })
@@ -122,7 +122,7 @@ impl<'a> QuasiLinear<'a> {
         for (seg, d) in chain.segments.iter_mut().zip(&increments) {
             seg.inertia += d / seg.length;
             if seg.inertia.is_nan() || seg.inertia <= 0.0 {
-                return Err(Error::Usage(format!(
+                return Err(Error::Invalid(format!(
                     "quasi-linear inertia at {speed_m_s:.3} m/s: the effective torsional inertia of the segment at y = {:.4} m is not positive",
                     seg.y_mid
                 )));
@@ -267,7 +267,7 @@ pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) ->
     };
     let kept: Vec<f64> = speeds.iter().copied().filter(|u| divergence.is_none_or(|d| *u < d * (1.0 - 1e-6))).collect();
     if kept.is_empty() {
-        return Err(Error::Usage("quasi-linear flutter: every requested speed is at or beyond static divergence".into()));
+        return Err(Error::Invalid("quasi-linear flutter: every requested speed is at or beyond static divergence".into()));
     }
     let base = &ql.wing.model;
     let solver = QuasiLinearSolver { ql, method: if method == Method::Pk { Method::Ss } else { method } };

@@ -110,7 +110,7 @@ impl<'a> Evaluator<'a> {
         };
         let checks = spec.check_modes(designs.len());
         let speeds = spec.speeds().speeds_m_s();
-        let gradients = Parameter::parse_names(spec.gradients(), &base).map_err(|e| SweepError::Evaluator { message: format!("gradients: {e}") })?;
+        let gradients = Parameter::parse_names(spec.gradients(), &base)?;
         Ok(Evaluator {
             base,
             designs,
@@ -330,7 +330,7 @@ fn fill_row(row: &mut DesignResult, stability: &Stability) {
 }
 
 fn design_error(index: usize, e: crate::Error) -> SweepError {
-    SweepError::Evaluator { message: format!("design {index}: {e}") }
+    SweepError::Design { index, source: e }
 }
 
 /// The case of design `index`: the base case with the design's overrides, validated.

@@ -127,6 +127,18 @@ pub enum SweepError {
         /// Chunks committed by this run before the interruption.
         chunks: usize,
     },
+    /// The analysis of one design failed (its case, modes, aerodynamics or solvers).
+    #[error("design {index}: {source}")]
+    Design {
+        /// The design's index.
+        index: usize,
+        /// What failed.
+        source: crate::Error,
+    },
+    /// An analysis step outside any one design failed or was refused (the spec's case, the
+    /// screening backend, a run option).
+    #[error(transparent)]
+    Analysis(#[from] crate::Error),
     /// The summary plot could not be drawn.
     #[error("{path}: cannot draw the summary plot: {message}")]
     Plot {
@@ -135,6 +147,19 @@ pub enum SweepError {
         /// The plotting backend's message.
         message: String,
     },
+}
+
+impl SweepError {
+    /// Whether the caller's input is at fault (the spec, a run setting, the output location, a
+    /// locked output, a refused resume or merge, a bad design) rather than the run failing.
+    pub fn is_bad_input(&self) -> bool {
+        use SweepError as S;
+        match self {
+            S::Parse { .. } | S::Invalid { .. } | S::Setting { .. } | S::Output { .. } | S::Locked { .. } | S::Dataset { .. } => true,
+            S::Analysis(e) => e.is_bad_input(),
+            _ => false,
+        }
+    }
 }
 
 /// Test hook: milliseconds to pause after each committed chunk, so that a test (the SLURM one)

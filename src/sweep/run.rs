@@ -48,21 +48,38 @@ pub struct RunOutcome {
     pub already_done: usize,
 }
 
+/// What a run is about to do, once every input is checked and the backend is open.
+#[derive(Debug)]
+pub struct RunStart<'a> {
+    /// `cpu` or `gpu`, as in the manifest.
+    pub backend: &'a str,
+    /// The GPU adapter's summary (GPU only).
+    pub adapter: Option<String>,
+    /// Designs of the whole sweep.
+    pub designs: usize,
+    /// Designs of this run's shard.
+    pub shard_designs: usize,
+    /// Of those, designs already written by an interrupted earlier run.
+    pub already_done: usize,
+}
+
 /// Runs a sweep, screening on the backend `choice` opens ([`ScreenBackend::open`], after every
-/// input check); `on_chunk(done, total)` is called after each chunk is evaluated
-/// and may stop the run by returning an error (chunks already written stay written).
+/// input check); `on_start` is told what the run will do before the first chunk, and
+/// `on_chunk(done, total)` is called after each chunk is evaluated and may stop the run by
+/// returning an error (chunks already written stay written).
 pub fn run_spec(
     run: &SweepRun,
     spec: &SweepSpec,
     choice: BackendChoice,
+    on_start: impl FnOnce(&RunStart),
     mut on_chunk: impl FnMut(usize, usize) -> Result<(), SweepError>,
-) -> Result<RunOutcome, Error> {
+) -> Result<RunOutcome, SweepError> {
     let started = Instant::now();
     let out = &run.out;
     if run.options.chunk_size == 0 {
-        return Err(Error::Usage("--chunk 0: a chunk holds at least one design (give an integer >= 1)".into()));
+        return Err(Error::Invalid("--chunk 0: a chunk holds at least one design (give an integer >= 1)".into()).into());
     }
-    let case = Case::load(spec.case_path())?;
+    let case = Case::load(spec.case_path()).map_err(Error::from)?;
     crate::gradient::Parameter::parse_names(spec.gradients(), &case)?;
     dataset::check_output_location(out, &run.mode.inputs)?;
     let lock = dataset::OutputLock::acquire(out)?;
@@ -83,6 +100,7 @@ pub fn run_spec(
     };
     let total = run.shard.len_of(designs.len());
     let mut done = writer.completed_designs().len();
+    on_start(&RunStart { backend: backend.name(), adapter: backend.adapter(), designs: designs.len(), shard_designs: total, already_done: done });
     let evaluate = |chunk: &[usize]| {
         let rows = backend.evaluate(&evaluator, chunk)?;
         done += chunk.len();
@@ -91,10 +109,10 @@ pub fn run_spec(
     };
     let summary = match run_sweep(&mut writer, &run.options, evaluate) {
         Ok(summary) => summary,
-        Err(e @ SweepError::Interrupted { .. }) => return Err(e.into()),
+        Err(e @ SweepError::Interrupted { .. }) => return Err(e),
         Err(e) => {
             writer.discard_if_empty()?;
-            return Err(e.into());
+            return Err(e);
         }
     };
     let mut manifest = Manifest::new(spec, backend.name(), backend.adapter())?;
@@ -134,7 +152,7 @@ impl ScreenBackend {
                 match crate::gpu::GpuScreen::new(allow_software) {
                     Ok(Some(gpu)) => Ok(ScreenBackend::Gpu(Box::new(gpu))),
                     Ok(None) if choice == BackendChoice::Auto => Ok(ScreenBackend::Cpu),
-                    Ok(None) => Err(Error::Usage("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
+                    Ok(None) => Err(Error::Invalid("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
                     Err(e) if choice == BackendChoice::Auto => {
                         eprintln!("notice: GPU adapter unusable ({e}); screening on the CPU");
                         Ok(ScreenBackend::Cpu)
@@ -145,7 +163,7 @@ impl ScreenBackend {
             #[cfg(not(feature = "gpu"))]
             BackendChoice::Auto => Ok(ScreenBackend::Cpu),
             #[cfg(not(feature = "gpu"))]
-            BackendChoice::Gpu => Err(Error::Usage("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
+            BackendChoice::Gpu => Err(Error::Invalid("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
         }
     }
 

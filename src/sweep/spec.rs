@@ -81,30 +81,8 @@ pub enum FlowModel {
     Squ,
 }
 
-/// The free-stream speeds of every design: `from`, `from + step`, … up to `to` (m/s).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SpeedRange {
-    /// First speed, m/s.
-    pub from: f64,
-    /// Last speed (included when it lies on the step), m/s.
-    pub to: f64,
-    /// Speed step, m/s.
-    pub step: f64,
-}
-
-impl SpeedRange {
-    /// Number of speeds, at least 1 (`to` counts when it is within 1e-9 steps of the grid).
-    pub fn count(&self) -> usize {
-        ((self.to - self.from) / self.step + 1e-9).floor() as usize + 1
-    }
-
-    /// The speeds, m/s, computed as `from + i·step` (no accumulated rounding).
-    pub fn speeds_m_s(&self) -> Vec<f64> {
-        (0..self.count())
-            .map(|i| self.from + i as f64 * self.step)
-            .collect()
-    }
-}
+/// The free-stream speeds of every design (m/s): the case's speed-range type.
+pub use crate::case::SpeedRange;
 
 /// How designs are drawn from the axes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -220,7 +198,12 @@ impl SweepSpec {
             action: "read the sweep spec".to_string(),
             source,
         })?;
-        schema::parse(&src, path)
+        SweepSpec::parse(&src, path)
+    }
+
+    /// Parses and validates spec text; `path` names it in errors and locates the case.
+    pub fn parse(text: &str, path: &Path) -> Result<SweepSpec, SweepError> {
+        schema::parse(text, path)
     }
 
     /// The case path as written in the spec.

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use barchain::aero::StripTheory;
-use barchain::case::Case;
+use barchain::case::{Case, SpeedRange};
 use barchain::flutter::{analyse, Method, Stability};
 use barchain::Wing;
 use std::path::PathBuf;
@@ -14,10 +14,9 @@ pub fn case(name: &str, overrides: &[&str]) -> Case {
     Case::load_with_overrides(&path, &overrides).expect("shipped case loads")
 }
 
-/// `from, from + step, …, to`.
+/// `from, from + step, …, to` (the case's and the command line's [`SpeedRange`]).
 pub fn speeds(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let n = ((to - from) / step).round() as usize;
-    (0..=n).map(|i| from + i as f64 * step).collect()
+    SpeedRange { from, to, step }.speeds_m_s()
 }
 
 /// Build and analyse a shipped case over 1..top m/s in 1 m/s steps.

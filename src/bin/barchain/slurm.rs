@@ -1,25 +1,25 @@
 //! `barchain sweep SPEC --slurm N [--slurm-opt KEY=VALUE]... [--submit]`: checks the request,
-//! writes the batch scripts of `barchain::sweep::slurm` and submits them. A child module of the
-//! CLI, so it reads the sweep's own arguments.
+//! writes the batch scripts of `barchain::sweep::slurm` and submits them.
 
-use super::sweep::SweepArgs;
+use crate::args::name;
+use crate::error::{output_error, CliError};
+use crate::sweep::SweepArgs;
 use barchain::sweep::slurm::{self, SlurmOptions, SlurmPlan};
-use barchain::Error;
 use std::path::{absolute, Path};
 
 /// `sweep --slurm N`: writes the array and merge scripts (barchain::sweep::slurm) and, with
 /// `--submit`, submits them.
-pub(super) fn slurm_command(args: &SweepArgs, tasks: usize, out: &Path, designs: usize) -> Result<(), Error> {
+pub fn run(args: &SweepArgs, tasks: usize, out: &Path, designs: usize) -> Result<(), CliError> {
     if tasks == 0 || tasks > designs {
-        return Err(Error::Usage(format!("--slurm {tasks}: the number of array tasks must lie in 1..={designs} (the sweep's designs)")));
+        return Err(CliError::Usage(format!("--slurm {tasks}: the number of array tasks must lie in 1..={designs} (the sweep's designs)")));
     }
     if out.exists() {
-        return Err(Error::Usage(format!("--out {}: exists already; the merge job would replace it: choose another --out or move it away", out.display())));
+        return Err(CliError::Usage(format!("--out {}: exists already; the merge job would replace it: choose another --out or move it away", out.display())));
     }
-    let abs = |path: &Path| absolute(path).map_err(|e| Error::Output(format!("{}: {e}", path.display())));
-    let backend = format!("{:?}", args.backend).to_lowercase();
+    let abs = |path: &Path| absolute(path).map_err(|e| output_error(path)(e.to_string()));
+    let backend = name(args.backend);
     let plan = SlurmPlan {
-        barchain: std::env::current_exe().map_err(|e| Error::Output(format!("cannot locate the barchain binary: {e}")))?,
+        barchain: std::env::current_exe().map_err(|e| barchain::Error::Output(format!("cannot locate the barchain binary: {e}")))?,
         spec: abs(&args.spec)?,
         out: abs(out)?,
         tasks,

@@ -1,18 +1,23 @@
-//! `barchain sweep`: its options and its summary line; the run itself is `barchain::sweep::run`.
+//! `barchain sweep`: its options, the lines that say up front what the run will do and where
+//! its outputs go, and its summary line; the run itself is `barchain::sweep::run`.
 
+use crate::error::CliError;
 use barchain::case::Case;
-use barchain::Error;
+use barchain::sweep::manifest::manifest_path;
+use barchain::sweep::dataset::plot_path;
+use barchain::sweep::run::{run_spec, BackendChoice, RunStart, SweepRun};
+use barchain::sweep::{write_summary_plot, Designs, RunOptions, Shard, SweepSpec, WriteMode};
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Options of `barchain sweep`.
 #[derive(Args)]
-pub(super) struct SweepArgs {
-    /// Sweep spec (TOML): case, aero, flow, speeds {from,to,step}, sampling, samples, seed, check_modes, [[axis]].
-    pub(super) spec: PathBuf,
+pub struct SweepArgs {
+    /// Sweep spec (TOML): case, aero, flow, speeds {from,to,step} [m/s], sampling, samples, seed, check_modes, [[axis]].
+    pub spec: PathBuf,
     /// Screening backend: auto (a hardware GPU if present, else CPU), gpu (any adapter, software included), cpu.
     #[arg(long, value_enum, default_value = "auto")]
-    pub(super) backend: BackendArg,
+    pub backend: BackendArg,
     /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg (OUT.plot.svg if OUT ends in .svg), the lock to OUT.lock. Default: SPEC stem + .csv.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -30,7 +35,7 @@ pub(super) struct SweepArgs {
     quiet: bool,
     /// Designs per chunk (the unit written at once, and the most a kill can lose).
     #[arg(long, default_value_t = 256)]
-    pub(super) chunk: usize,
+    pub chunk: usize,
     /// Skip the summary plot (the SLURM array tasks do; their merge job draws it).
     #[arg(long)]
     no_plot: bool,
@@ -41,24 +46,27 @@ pub(super) struct SweepArgs {
     /// With --slurm: an sbatch option for the jobs (time=02:00:00, partition=P, account=A,
     /// mem=4G …), or throttle=K for at most K tasks at once (the array's %K). Repeatable.
     #[arg(long = "slurm-opt", value_name = "KEY=VALUE", requires = "slurm")]
-    pub(super) slurm_opts: Vec<String>,
+    pub slurm_opts: Vec<String>,
     /// With --slurm: submit both jobs through sbatch and print their ids.
     #[arg(long, requires = "slurm")]
-    pub(super) submit: bool,
+    pub submit: bool,
 }
 
+/// `--backend`.
 #[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
-pub(super) enum BackendArg {
+pub enum BackendArg {
+    /// A hardware GPU if present, else the CPU.
     Auto,
+    /// Any GPU adapter, software (llvmpipe) included.
     Gpu,
+    /// The f64 CPU screen.
     Cpu,
 }
 
 /// `barchain sweep`: lock and check the output, validate the spec, the case and every design,
-/// evaluate the shard's pending designs chunk by chunk, publish the dataset and its plot.
-pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
-    use barchain::sweep::run::{BackendChoice, SweepRun};
-    use barchain::sweep::{self, Designs, RunOptions, Shard, SweepSpec, WriteMode};
+/// say what the run will do, evaluate the shard's pending designs chunk by chunk, publish the
+/// dataset and its plot.
+pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let spec = SweepSpec::load(&args.spec)?;
     let out = args.out.clone().unwrap_or_else(|| {
@@ -68,7 +76,7 @@ pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     if let Some(tasks) = args.slurm {
         let case = Case::load(spec.case_path())?;
         let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
-        return super::slurm::slurm_command(&args, tasks, &out, Designs::new(&spec, &base)?.len());
+        return crate::slurm::run(&args, tasks, &out, Designs::new(&spec, &base)?.len());
     }
     let mode = WriteMode { resume: args.resume, force: args.force, inputs: vec![args.spec.clone(), spec.case_path().to_path_buf()] };
     let shard = match &args.shard {
@@ -81,12 +89,14 @@ pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
         BackendArg::Gpu => BackendChoice::Gpu,
         BackendArg::Cpu => BackendChoice::Cpu,
     };
-    let outcome = sweep::run::run_spec(&run, &spec, choice, |_, _| Ok(()))?;
+    let plot = (!args.no_plot).then(|| plot_path(&out));
+    let outcome = run_spec(&run, &spec, choice, |start| eprint!("{}", banner(&args.spec, &out, plot.as_deref(), shard, start)), |_, _| Ok(()))?;
+    let manifest_file = manifest_path(&out);
     let Some(manifest) = outcome.manifest else {
-        eprintln!("{}: already complete (see {}); nothing to resume", out.display(), barchain::sweep::manifest::manifest_path(&out).display());
+        eprintln!("{}: already complete (see {}); nothing to resume", out.display(), manifest_file.display());
         return Ok(());
     };
-    let plot = if args.no_plot { String::new() } else { format!("; plot {}", sweep::write_summary_plot(&out, &spec)?.display()) };
+    let plot = if args.no_plot { String::new() } else { format!("; plot {}", write_summary_plot(&out, &spec)?.display()) };
     let counts = &manifest.counts;
     if counts.modes_unconverged > 0 {
         eprintln!(
@@ -95,9 +105,22 @@ pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
         );
     }
     eprintln!(
-        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backends {} — {:.2} s{plot}",
-        out.display(), manifest.counts.designs, outcome.evaluated, outcome.already_done,
-        manifest.counts.flagged, manifest.counts.refined, manifest.backends.join("+"), started.elapsed().as_secs_f64()
+        "{}: {} designs ({} this run, {} resumed), {} flagged, {} refined, backends {} — {:.2} s{plot}; manifest {}",
+        out.display(), counts.designs, outcome.evaluated, outcome.already_done,
+        counts.flagged, counts.refined, manifest.backends.join("+"), started.elapsed().as_secs_f64(), manifest_file.display()
     );
     Ok(())
+}
+
+/// The lines printed before the first chunk: what is evaluated, on which backend, and where
+/// every output goes.
+fn banner(spec: &Path, out: &Path, plot: Option<&Path>, shard: Shard, start: &RunStart) -> String {
+    let adapter = start.adapter.as_deref().map(|a| format!(" ({a})")).unwrap_or_default();
+    let shard_text = if shard == Shard::WHOLE { String::new() } else { format!(", shard {shard}: {} of them", start.shard_designs) };
+    let resumed = if start.already_done > 0 { format!(", {} already done", start.already_done) } else { String::new() };
+    let plot = plot.map(|p| format!(", plot {}", p.display())).unwrap_or_default();
+    format!(
+        "sweep {}: {} designs{shard_text}{resumed}; screening on {}{adapter}\noutputs: dataset {}, manifest {}{plot}\n",
+        spec.display(), start.designs, start.backend, out.display(), manifest_path(out).display()
+    )
 }

@@ -12,7 +12,7 @@ use crate::{Error, Wing};
 
 /// The screening backend asked for: `auto` (a hardware GPU if present, else the CPU), `gpu` (any
 /// adapter, software included), `cpu`.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
 pub enum BackendChoice {
     /// A hardware adapter if there is one (and the build has the `gpu` feature), else the CPU.
     Auto,

@@ -18,7 +18,7 @@ pub enum CliError {
     #[error(transparent)]
     Sweep(#[from] SweepError),
     /// Several errors of one file (`check`), one a line.
-    #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\nerror: "))]
+    #[error("{}", .0.iter().map(|e| e.to_string().trim_end().to_owned()).collect::<Vec<_>>().join("\nerror: "))]
     Several(Vec<CliError>),
 }
 

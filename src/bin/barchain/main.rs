@@ -49,7 +49,7 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Validate a case file (and overrides) or a sweep spec (and the case it names) without
     /// analysing it; every error of the file that can be found is reported.
-    #[command(after_help = CASE_HELP)]
+    #[command(after_help = CASE_HELP, mut_arg("case", |arg| arg.help("Case file or sweep spec (TOML)")))]
     Check(CaseArgs),
 }
 

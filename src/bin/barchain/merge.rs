@@ -12,7 +12,7 @@ pub struct MergeArgs {
     /// Shard datasets (CSV with their .manifest.json beside them).
     #[arg(required = true)]
     parts: Vec<PathBuf>,
-    /// Merged dataset.
+    /// Merged dataset (CSV); its manifest goes to OUT.manifest.json, its plot to OUT with .svg.
     #[arg(long)]
     out: PathBuf,
     /// Merge even when designs of the sweep are in no part (they are listed).

@@ -17,7 +17,7 @@ pub struct SweepArgs {
     pub spec: PathBuf,
     /// Screening backend: auto (a hardware GPU if present, else CPU), gpu (any adapter, software included), cpu.
     #[arg(long, value_enum, default_value = "auto")]
-    pub backend: BackendArg,
+    pub backend: BackendChoice,
     /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg (OUT.plot.svg if OUT ends in .svg), the lock to OUT.lock. Default: SPEC stem + .csv.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -52,17 +52,6 @@ pub struct SweepArgs {
     pub submit: bool,
 }
 
-/// `--backend`.
-#[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
-pub enum BackendArg {
-    /// A hardware GPU if present, else the CPU.
-    Auto,
-    /// Any GPU adapter, software (llvmpipe) included.
-    Gpu,
-    /// The f64 CPU screen.
-    Cpu,
-}
-
 /// `barchain sweep`: lock and check the output, validate the spec, the case and every design,
 /// say what the run will do, evaluate the shard's pending designs chunk by chunk, publish the
 /// dataset and its plot.
@@ -84,13 +73,8 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         None => Shard::from_env()?.unwrap_or(Shard::WHOLE),
     };
     let run = SweepRun { spec: args.spec.clone(), out: out.clone(), shard, mode, options: RunOptions { chunk_size: args.chunk, quiet: args.quiet } };
-    let choice = match args.backend {
-        BackendArg::Auto => BackendChoice::Auto,
-        BackendArg::Gpu => BackendChoice::Gpu,
-        BackendArg::Cpu => BackendChoice::Cpu,
-    };
     let plot = (!args.no_plot).then(|| plot_path(&out));
-    let outcome = run_spec(&run, &spec, choice, |start| eprint!("{}", banner(&args.spec, &out, plot.as_deref(), shard, start)), |_, _| Ok(()))?;
+    let outcome = run_spec(&run, &spec, args.backend, |start| eprint!("{}", banner(&args.spec, &out, plot.as_deref(), shard, start)), |_, _| Ok(()))?;
     let manifest_file = manifest_path(&out);
     let Some(manifest) = outcome.manifest else {
         eprintln!("{}: already complete (see {}); nothing to resume", out.display(), manifest_file.display());

@@ -1,5 +1,5 @@
 //! `barchain._barchain`: the native half of the Python package. Every function here calls the
-//! library the way `src/bin/barchain.rs` does, with the GIL released during the computation;
+//! library the way the CLI (`src/bin/barchain/`) does, with the GIL released during the computation;
 //! bad input is raised as `ValueError` with the CLI's message, a failed analysis as
 //! `barchain.AnalysisError`. The Python half (`barchain/`) wraps the JSON-shaped results.
 

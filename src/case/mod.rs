@@ -14,7 +14,7 @@ pub use validate::{validate_speeds, validate_work, MAX_MODES, MAX_SEGMENTS, MAX_
 
 use std::path::{Path, PathBuf};
 
-/// Everything that can be wrong with a case, its file or an override. All are bad input (exit 2).
+/// Everything that can be wrong with a case, its file or an override. All are bad input.
 #[derive(Debug, thiserror::Error)]
 pub enum CaseError {
     /// The file could not be read.

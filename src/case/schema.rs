@@ -314,7 +314,7 @@ impl std::str::FromStr for SpeedRange {
         let bad = |why: &str| format!("`{text}`: {why} (expected FROM:TO:STEP in m/s, e.g. 1:300:1)");
         let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not numbers"))?;
         let [from, to, step] = parts[..] else { return Err(bad("need three numbers")) };
-        super::validate_speeds("--speeds", from, to, step).map_err(|(_, v, why)| bad(&format!("{v}: {why}")))?;
+        super::validate_speeds("", from, to, step).map_err(|(field, v, why)| bad(&format!("{} = {v}: {why}", field.trim_start_matches('.'))))?;
         Ok(SpeedRange { from, to, step })
     }
 }

@@ -173,3 +173,14 @@ fn a_font_path_that_points_nowhere_is_warned_about() {
         assert!(stderr.contains("TrueType font"), "{stderr}");
     }
 }
+
+#[test]
+fn check_stops_at_a_bad_value_that_spans_lines_rather_than_report_its_remains() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = spec("").replacen("values = [0.9, 1.1]", "values = [\"x\",\n  1.1,\n]", 1);
+    let file = write(dir.path(), "spec.toml", &body);
+    let out = barchain_in(dir.path(), &["check", &file], &[]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.matches("error: ").count(), 1, "only the bad value, not the lines after it:\n{stderr}");
+}

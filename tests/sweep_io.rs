@@ -657,7 +657,7 @@ fn the_summary_plot_is_a_heat_map_for_two_grid_axes_and_panels_otherwise() {
         let spec = load(dir.path(), body).expect("spec");
         let out = dir.path().join(format!("{name}.csv"));
         run(&spec, &out, Shard::WHOLE, 8, false, None).expect("run");
-        let svg = barchain::sweep::write_summary_plot(&out, &spec).expect("plot");
+        let svg = barchain::report::sweep::write_summary_plot(&out, &spec).expect("plot");
         assert_eq!(svg, dir.path().join(format!("{name}.svg")));
         let text = std::fs::read_to_string(&svg).expect("svg");
         assert!(

@@ -266,7 +266,7 @@ fn sweep(
             };
             let outcome = run_spec(&run, &parsed, choice, on_chunk)?;
             if plot && outcome.manifest.is_some() {
-                barchain::sweep::write_summary_plot(&out, &parsed)?;
+                barchain::report::sweep::write_summary_plot(&out, &parsed)?;
             }
             Ok::<_, Error>(outcome)
         })

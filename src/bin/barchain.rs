@@ -281,7 +281,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Sweep(args) => sweep::sweep_command(args)?,
         Command::Merge { parts, out, allow_missing, force } => {
             let report = barchain::sweep::merge(&parts, &out, barchain::sweep::MergeOptions { allow_missing, force })?;
-            let plot = barchain::sweep::write_summary_plot(&out, &report.manifest.spec)?;
+            let plot = barchain::report::sweep::write_summary_plot(&out, &report.manifest.spec)?;
             println!("{report}; plot {}", plot.display());
         }
         Command::Check { case } => {

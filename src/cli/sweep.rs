@@ -86,7 +86,7 @@ pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
         eprintln!("{}: already complete (see {}); nothing to resume", out.display(), barchain::sweep::manifest::manifest_path(&out).display());
         return Ok(());
     };
-    let plot = if args.no_plot { String::new() } else { format!("; plot {}", sweep::write_summary_plot(&out, &spec)?.display()) };
+    let plot = if args.no_plot { String::new() } else { format!("; plot {}", barchain::report::sweep::write_summary_plot(&out, &spec)?.display()) };
     let counts = &manifest.counts;
     if counts.modes_unconverged > 0 {
         eprintln!(

@@ -1,6 +1,8 @@
 //! Reports: human tables and the JSON objects of the CLI contract.
 
 pub mod plot;
+pub mod statics;
+pub mod sweep;
 
 use crate::structure::ModeInfo;
 use serde::Serialize;

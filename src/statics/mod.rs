@@ -21,10 +21,8 @@
 //! check it against the dense system). The same 3 × 3 matrix is singular exactly when
 //! `K − U² A` is: its determinant locates the full-order static divergence.
 
-mod plot;
 mod quasi_linear;
 
-pub use plot::static_response_plot;
 pub use quasi_linear::{
     effective_inertia_increments, quasi_linear_flutter, SpeedModel, QuasiLinear, QuasiLinearOptions, QuasiLinearResult, WindOffPoint,
 };

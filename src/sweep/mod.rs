@@ -1,7 +1,7 @@
 //! The batched sweep engine: a sweep spec ([`spec`]) names a case and the fields to vary; its
 //! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), evaluated
 //! chunk by chunk, and written to a resumable, shardable CSV dataset ([`dataset`]) whose shard
-//! parts can be joined again ([`merge`](mod@merge)) and summarised in a plot ([`plot`]); on a
+//! parts can be joined again ([`merge`](mod@merge)) and summarised in a plot ([`crate::report::sweep`]); on a
 //! cluster the shards run as a SLURM array job ([`slurm`]).
 //!
 //! [`run_sweep`] is the generic driver: it owns the chunking, resume, sharding and progress
@@ -14,7 +14,6 @@ pub mod designs;
 pub mod engine;
 pub mod manifest;
 pub mod merge;
-pub mod plot;
 pub mod run;
 pub mod screen;
 pub mod slurm;
@@ -30,7 +29,6 @@ pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, Write
 pub use designs::{BaseValues, DesignSet, Designs, Shard};
 pub use manifest::{Counts, Manifest};
 pub use merge::{merge, MergeOptions, MergeReport};
-pub use plot::write_summary_plot;
 pub use spec::SweepSpec;
 
 /// Errors of the sweep engine: spec validation, dataset I/O, resume, shards and merge.

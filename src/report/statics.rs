@@ -1,7 +1,7 @@
 //! Static-response figure (as the paper's Figure 12): normalised bending `ζ/l` and torsion
 //! `θ/α` against `y/l`, one curve per speed. SVG or PNG by file extension.
 
-use super::StaticResponse;
+use crate::statics::StaticResponse;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -9,7 +9,7 @@ use std::path::Path;
 /// Draw the spanwise static responses to `path` (`.svg` or `.png`); `span_m` normalises `y`
 /// and `ζ`, each response's own `α` normalises its `θ`.
 pub fn static_response_plot(path: &Path, title: &str, span_m: f64, responses: &[StaticResponse]) -> Result<(), String> {
-    crate::report::plot::ensure_font()?;
+    super::plot::ensure_font()?;
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "svg" => draw(SVGBackend::new(path, (900, 800)).into_drawing_area(), title, span_m, responses),

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::dataset::plot_path;
-use super::designs::grid_position;
-use super::spec::{Sampling, SweepSpec};
-use super::SweepError;
+use crate::sweep::dataset::plot_path;
+use crate::sweep::designs::grid_position;
+use crate::sweep::spec::{Sampling, SweepSpec};
+use crate::sweep::SweepError;
 
 /// Most rows a summary plot draws: past it every k-th row is drawn (and the caption says so),
 /// which keeps the figure legible and its memory bounded whatever the design count.
@@ -98,7 +98,7 @@ impl Points {
 /// dataset path with the extension `.svg`, never the dataset itself), and returns that path.
 pub fn write_summary_plot(dataset: &Path, spec: &SweepSpec) -> Result<PathBuf, SweepError> {
     let svg = plot_path(dataset);
-    crate::report::plot::ensure_font().map_err(|message| SweepError::Plot {
+    super::plot::ensure_font().map_err(|message| SweepError::Plot {
         path: svg.clone(),
         message,
     })?;

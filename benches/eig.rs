@@ -12,7 +12,7 @@ use std::hint::black_box;
 
 use barchain::eig;
 use barchain::flutter::Flow;
-use barchain::sweep::screen::ScaledModel;
+use barchain::screen::ScaledModel;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

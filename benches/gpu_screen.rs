@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use barchain::flutter::{Flow, ModalModel};
 use barchain::gpu::GpuScreen;
-use barchain::sweep::screen::{screen_cpu, PackedModel};
+use barchain::screen::{screen_cpu, PackedModel};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

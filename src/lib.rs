@@ -13,6 +13,7 @@ pub mod gradient;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod report;
+pub mod screen;
 pub mod section;
 pub mod statics;
 pub mod structure;

@@ -25,7 +25,7 @@ use std::sync::{Mutex, MutexGuard, OnceLock};
 use barchain::eig;
 use barchain::flutter::{Flow, ModalModel};
 use barchain::gpu::GpuScreen;
-use barchain::sweep::screen::{screen_cpu, PackedModel, ScaledModel, ScreenPoint, OSCILLATORY_FRACTION};
+use barchain::screen::{screen_cpu, PackedModel, ScaledModel, ScreenPoint, OSCILLATORY_FRACTION};
 use nalgebra::{Complex, DMatrix};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

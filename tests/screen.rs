@@ -1,4 +1,4 @@
-//! The CPU screen (`barchain::sweep::screen`): the scaled state matrix against
+//! The CPU screen (`barchain::screen`): the scaled state matrix against
 //! `ModalModel::state_matrix`, the reduction rule, divergence against the steady stiffness
 //! (§F2), and the GPU packing layout.
 
@@ -7,7 +7,7 @@ mod synthetic;
 
 use barchain::eig;
 use barchain::flutter::Flow;
-use barchain::sweep::screen::{
+use barchain::screen::{
     reference_frequency, screen_cpu, PackError, PackedModel, ScaledModel, ScreenPoint, MAX_STATE, OSCILLATORY_FRACTION,
 };
 use nalgebra::DMatrix;

@@ -2,9 +2,9 @@
 //! dispatch tiling and readback. Nothing else in the crate touches wgpu.
 //!
 //! [`GpuScreen`] runs `shaders/screen.wgsl`, the f32 twin of the CPU screen
-//! ([`crate::sweep::screen`]): one invocation per `(design, speed)` builds the scaled state
-//! matrix from a [`PackedModel`](crate::sweep::screen::PackedModel) and reduces its eigenvalues
-//! to a [`ScreenPoint`](crate::sweep::screen::ScreenPoint).
+//! ([`crate::screen`]): one invocation per `(design, speed)` builds the scaled state
+//! matrix from a [`PackedModel`](crate::screen::PackedModel) and reduces its eigenvalues
+//! to a [`ScreenPoint`](crate::screen::ScreenPoint).
 
 mod adapter;
 mod screen;

@@ -5,7 +5,7 @@ use std::sync::mpsc;
 use bytemuck::{Pod, Zeroable};
 
 use super::{adapter, GpuError};
-use crate::sweep::screen::{PackedModel, ScreenPoint, MAX_STATE};
+use crate::screen::{PackedModel, ScreenPoint, MAX_STATE};
 
 /// Workgroup width of both entry points (`@workgroup_size(64)` in the shader).
 pub(crate) const WORKGROUP_SIZE: u32 = 64;
@@ -183,7 +183,7 @@ impl GpuScreen {
     /// Screens every `(design, speed)`: result `design * speeds_m_s.len() + speed`.
     ///
     /// All designs share the speed list \[m/s\] (rounded to f32). The flow is the one each model
-    /// was packed for. Same algorithm and reduction as [`crate::sweep::screen::screen_cpu`], in
+    /// was packed for. Same algorithm and reduction as [`crate::screen::screen_cpu`], in
     /// f32.
     ///
     /// # Errors

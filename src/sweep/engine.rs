@@ -1,12 +1,12 @@
 //! The sweep evaluator: per design on the CPU, modes (cached by structural signature) and the
 //! modal model (§F1); screening of every (design, speed) by the p-method state matrix (GPU or
-//! CPU, [`super::screen`]), which decides only where to look; every design the screen cannot
+//! CPU, [`crate::screen`]), which decides only where to look; every design the screen cannot
 //! clear is analysed by the one stability core ([`crate::flutter::analyse`], the code
 //! `barchain flutter --method ss|p` runs), so a dataset row and a single analysis agree.
 
 use super::dataset::{Backend, DesignResult, Flag};
 use super::designs::Designs;
-use super::screen::{self, ScreenPoint};
+use crate::screen::{self, ScreenPoint};
 use super::spec::{FlowModel, SweepSpec};
 use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};

@@ -15,7 +15,6 @@ pub mod engine;
 pub mod manifest;
 pub mod merge;
 pub mod run;
-pub mod screen;
 pub mod slurm;
 pub mod spec;
 

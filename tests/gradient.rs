@@ -313,7 +313,7 @@ fn sweep_gradients_equal_single_analysis(name: &str, aero: &str, gradient_list: 
     let base = spec.validate_fields(|f| base_case.get(f).map_err(|e| e.to_string())).unwrap();
     let designs = barchain::sweep::Designs::new(&spec, &base).unwrap();
     let evaluator = barchain::sweep::engine::Evaluator::new(&spec, base_case.clone(), &designs).unwrap();
-    let rows = evaluator.evaluate_cpu(&(0..designs.len()).collect::<Vec<_>>()).unwrap();
+    let rows = evaluator.evaluate(&(0..designs.len()).collect::<Vec<_>>(), &barchain::screen::CpuScreener).unwrap();
     let mut flagged = 0;
     for row in &rows {
         let c = barchain::sweep::engine::design_case(&base_case, &designs, row.design).unwrap();

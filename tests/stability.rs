@@ -184,7 +184,7 @@ fn evaluate_all(spec: &barchain::sweep::SweepSpec) -> (Case, barchain::sweep::De
     let designs = barchain::sweep::Designs::new(spec, &base).unwrap();
     let evaluator = barchain::sweep::engine::Evaluator::new(spec, base_case.clone(), &designs).unwrap();
     let all: Vec<usize> = (0..designs.len()).collect();
-    let rows = evaluator.evaluate_cpu(&all).unwrap();
+    let rows = evaluator.evaluate(&all, &barchain::screen::CpuScreener).unwrap();
     (base_case, designs, rows)
 }
 

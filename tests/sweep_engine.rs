@@ -4,6 +4,7 @@
 mod common;
 use barchain::aero::StripTheory;
 use barchain::flutter::{analyse, Method};
+use barchain::screen::CpuScreener;
 use barchain::sweep::engine::{design_case, Evaluator};
 use barchain::sweep::{Designs, SweepSpec};
 use barchain::Wing;
@@ -31,7 +32,7 @@ fn refined_flutter_speeds_equal_the_single_analysis_lag_state_solver() {
     let speeds = spec.speeds().speeds_m_s();
     let evaluator = Evaluator::new(&spec, case.clone(), &designs).expect("evaluator");
     let sample: Vec<usize> = (0..designs.len()).step_by(10).collect();
-    let rows = evaluator.evaluate_cpu(&sample).expect("rows");
+    let rows = evaluator.evaluate(&sample, &CpuScreener).expect("rows");
     for (row, &i) in rows.iter().zip(&sample) {
         let design = design_case(&case, &designs, i).expect("design case");
         let wing = Wing::build(&design, StripTheory::Tst).expect("wing");
@@ -51,7 +52,7 @@ fn figure_8_flutter_speed_rises_with_modulus_falls_with_density_and_matches_v5_a
     let (spec, case, designs) = load("loring_density_modulus.toml");
     let evaluator = Evaluator::new(&spec, case, &designs).expect("evaluator");
     let all: Vec<usize> = (0..designs.len()).collect();
-    let rows = evaluator.evaluate_cpu(&all).expect("rows");
+    let rows = evaluator.evaluate(&all, &CpuScreener).expect("rows");
     let speed = |density: usize, modulus: usize| rows[density * 11 + modulus].flutter_speed_m_s.expect("flutter");
     for k in 0..11 {
         for j in 1..11 {

@@ -11,6 +11,7 @@ mod common;
 use barchain::aero::StripTheory;
 use barchain::flutter::{analyse, Method};
 use barchain::gpu::GpuScreen;
+use barchain::screen::CpuScreener;
 use barchain::sweep::engine::{design_case, Evaluator};
 use barchain::sweep::{Designs, Flag, SweepSpec};
 use barchain::Wing;
@@ -58,8 +59,8 @@ fn gpu_and_cpu_screens_agree_after_refinement_and_match_the_tracked_solver() {
         let designs = Designs::new(&spec, &base).expect("designs");
         let evaluator = Evaluator::new(&spec, case.clone(), &designs).expect("evaluator");
         let all: Vec<usize> = (0..designs.len()).collect();
-        let on_gpu = evaluator.evaluate_gpu(&all, &gpu).expect("gpu rows");
-        let on_cpu = evaluator.evaluate_cpu(&all).expect("cpu rows");
+        let on_gpu = evaluator.evaluate(&all, &gpu).expect("gpu rows");
+        let on_cpu = evaluator.evaluate(&all, &CpuScreener).expect("cpu rows");
         let speeds = spec.speeds().speeds_m_s();
         for ((g, c), &i) in on_gpu.iter().zip(&on_cpu).zip(&all) {
             let flags = |r: &barchain::sweep::DesignResult| r.flags.iter().filter(|f| **f != Flag::GpuUnconverged).copied().collect::<Vec<_>>();

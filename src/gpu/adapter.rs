@@ -16,8 +16,8 @@ fn is_capable(adapter: &wgpu::Adapter) -> bool {
     let limits = adapter.limits();
     adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
         && limits.max_storage_buffers_per_shader_stage >= 3
-        && limits.max_compute_workgroup_size_x >= super::screen::WORKGROUP_SIZE
-        && limits.max_compute_invocations_per_workgroup >= super::screen::WORKGROUP_SIZE
+        && limits.max_compute_workgroup_size_x >= super::WORKGROUP_SIZE
+        && limits.max_compute_invocations_per_workgroup >= super::WORKGROUP_SIZE
 }
 
 /// Preference rank (higher is better): hardware before software, discrete before integrated

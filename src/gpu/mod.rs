@@ -1,15 +1,20 @@
 //! Everything wgpu (feature `gpu`): adapter choice, device, buffers, the screening pipeline,
 //! dispatch tiling and readback. Nothing else in the crate touches wgpu.
 //!
-//! [`GpuScreen`] runs `shaders/screen.wgsl`, the f32 twin of the CPU screen
+//! [`GpuScreen`] runs `shaders/screen.wgsl`, the f32 twin of the CPU screen, and implements the
+//! screen contract [`Screener`](crate::screen::Screener)
 //! ([`crate::screen`]): one invocation per `(design, speed)` builds the scaled state
 //! matrix from a [`PackedModel`](crate::screen::PackedModel) and reduces its eigenvalues
 //! to a [`ScreenPoint`](crate::screen::ScreenPoint).
 
 mod adapter;
 mod screen;
+mod screener;
 
 use thiserror::Error;
+
+/// Workgroup width of both entry points (`@workgroup_size(64)` in the shader).
+pub(crate) const WORKGROUP_SIZE: u32 = 64;
 
 pub use screen::{GpuEigenvalues, GpuScreen, DEFAULT_MAX_INVOCATIONS_PER_DISPATCH};
 

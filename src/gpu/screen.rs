@@ -4,11 +4,9 @@ use std::sync::mpsc;
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{adapter, GpuError};
+use super::{adapter, GpuError, WORKGROUP_SIZE};
 use crate::screen::{PackedModel, ScreenPoint, MAX_STATE};
 
-/// Workgroup width of both entry points (`@workgroup_size(64)` in the shader).
-pub(crate) const WORKGROUP_SIZE: u32 = 64;
 /// Default cap on invocations per dispatch: keeps one submission far below OS GPU watchdogs
 /// (~2 s) even on slow adapters, while big enough to fill any GPU.
 pub const DEFAULT_MAX_INVOCATIONS_PER_DISPATCH: u32 = 1 << 20;

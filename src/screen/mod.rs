@@ -23,6 +23,8 @@
 //! [`ModalModel::state_matrix`] (similarity-transformed), combined per power of `U` in f64 so
 //! that the f32 GPU copy ([`PackedModel`]) only rounds `O(1)` numbers.
 
+mod screener;
+
 use nalgebra::DMatrix;
 use thiserror::Error;
 
@@ -30,6 +32,7 @@ use crate::eig;
 use crate::flutter::{Flow, ModalModel};
 
 pub use crate::flutter::{reference_frequency, OSCILLATORY_FRACTION};
+pub use screener::{Backend, CpuScreener, ScreenError, Screener};
 
 /// Most retained modes a [`PackedModel`] holds.
 pub const MAX_MODES: usize = 6;

@@ -1,267 +1,15 @@
 //! Designs of a sweep: a deterministic map from a global design index to the values of the swept
 //! case fields, for a grid (mixed radix, last axis fastest), a Latin hypercube (seeded ChaCha,
 //! one design per stratum on every axis) or a Sobol sequence (`sobol_burley`, optionally
-//! Owen-scrambled by the seed); plus shards of the index range and compact sets of indices.
-
-use std::collections::BTreeMap;
-use std::fmt;
+//! Owen-scrambled by the seed). Shards of the index range are [`super::shard`], compact sets of
+//! indices [`super::design_set`].
 
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha20Rng;
-use serde::{Deserialize, Serialize};
 
-use super::spec::{AxisValues, Sampling, SweepSpec};
+use super::shard::Shard;
+use super::spec::{AxisValues, BaseValues, Sampling, SweepSpec};
 use super::SweepError;
-
-/// The case's current values of the swept fields (what `scale = true` axes multiply).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct BaseValues(BTreeMap<String, f64>);
-
-impl BaseValues {
-    /// Records the case value of `field`.
-    pub fn insert(&mut self, field: &str, value: f64) {
-        self.0.insert(field.to_string(), value);
-    }
-
-    /// The case value of `field`, if recorded.
-    pub fn get(&self, field: &str) -> Option<f64> {
-        self.0.get(field).copied()
-    }
-}
-
-impl<S: Into<String>> FromIterator<(S, f64)> for BaseValues {
-    fn from_iter<I: IntoIterator<Item = (S, f64)>>(iter: I) -> Self {
-        BaseValues(iter.into_iter().map(|(k, v)| (k.into(), v)).collect())
-    }
-}
-
-/// A deterministic 1/N of the designs: the global indices `i` with `i % count == index`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// This shard's number, `0 ≤ index < count`.
-    pub index: usize,
-    /// Number of shards.
-    pub count: usize,
-}
-
-impl Shard {
-    /// All designs (shard 0 of 1).
-    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
-
-    /// Parses `I/N` as given to `--shard`.
-    pub fn parse(text: &str) -> Result<Shard, SweepError> {
-        let refuse = || setting_error("--shard", text, "write I/N with 0 ≤ I < N, e.g. 0/4");
-        let (index, count) = text.split_once('/').ok_or_else(refuse)?;
-        let index = index.trim().parse().map_err(|_| refuse())?;
-        let count = count.trim().parse().map_err(|_| refuse())?;
-        Shard::checked(index, count).ok_or_else(refuse)
-    }
-
-    /// The shard of a SLURM array task, from `SLURM_ARRAY_TASK_ID` and `SLURM_ARRAY_TASK_COUNT`
-    /// (the index counts from `SLURM_ARRAY_TASK_MIN` when that is set, so `--array=1-8` works);
-    /// `None` outside an array job.
-    pub fn from_env() -> Result<Option<Shard>, SweepError> {
-        Shard::from_vars(|name| std::env::var(name).ok())
-    }
-
-    /// [`Shard::from_env`] with the variables looked up through `var`.
-    pub fn from_vars(var: impl Fn(&str) -> Option<String>) -> Result<Option<Shard>, SweepError> {
-        const ID: &str = "SLURM_ARRAY_TASK_ID";
-        const COUNT: &str = "SLURM_ARRAY_TASK_COUNT";
-        const MIN: &str = "SLURM_ARRAY_TASK_MIN";
-        let Some(id_text) = var(ID) else {
-            return Ok(None);
-        };
-        let number = |name: &str, text: &str| {
-            text.trim()
-                .parse::<usize>()
-                .map_err(|_| setting_error(name, text, "must be a non-negative integer"))
-        };
-        let id = number(ID, &id_text)?;
-        let count_text = var(COUNT).ok_or_else(|| {
-            setting_error(
-                COUNT,
-                "(unset)",
-                "must be set with SLURM_ARRAY_TASK_ID, or pass --shard I/N",
-            )
-        })?;
-        let count = number(COUNT, &count_text)?;
-        let min = match var(MIN) {
-            Some(text) => number(MIN, &text)?,
-            None => 0,
-        };
-        id.checked_sub(min)
-            .and_then(|index| Shard::checked(index, count))
-            .map(Some)
-            .ok_or_else(|| {
-                setting_error(
-                    ID,
-                    &id_text,
-                    &format!(
-                        "task {id} − SLURM_ARRAY_TASK_MIN ({min}) must lie in 0..{count}: use a contiguous --array, or pass --shard I/N"
-                    ),
-                )
-            })
-    }
-
-    fn checked(index: usize, count: usize) -> Option<Shard> {
-        (count > 0 && index < count).then_some(Shard { index, count })
-    }
-
-    /// Whether global design `design` belongs to this shard.
-    pub fn contains(&self, design: usize) -> bool {
-        design % self.count == self.index
-    }
-
-    /// The global indices of this shard among `total` designs, ascending.
-    pub fn indices(&self, total: usize) -> impl Iterator<Item = usize> {
-        (self.index..total).step_by(self.count)
-    }
-
-    /// How many of `total` designs belong to this shard.
-    pub fn len_of(&self, total: usize) -> usize {
-        total.saturating_sub(self.index).div_ceil(self.count)
-    }
-}
-
-impl fmt::Display for Shard {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
-
-pub(crate) fn setting_error(source_name: &str, value: &str, allowed: &str) -> SweepError {
-    SweepError::Setting {
-        source_name: source_name.to_string(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
-}
-
-/// An arithmetic run `first, first + step, …, last` of design indices.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-struct Run(usize, usize, usize);
-
-/// An ascending set of design indices, stored as arithmetic runs (a shard's indices, or a whole
-/// range, take one run). Serialised as `[[first, last, step], …]`.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(try_from = "Vec<Run>", into = "Vec<Run>")]
-pub struct DesignSet {
-    runs: Vec<Run>,
-}
-
-impl DesignSet {
-    /// Adds `design`, which must be greater than every member; returns false (and adds nothing)
-    /// otherwise.
-    pub fn push(&mut self, design: usize) -> bool {
-        if let Some(run) = self.runs.last_mut() {
-            if design <= run.1 {
-                return false;
-            }
-            if run.0 == run.1 {
-                *run = Run(run.0, design, design - run.0);
-                return true;
-            }
-            if design - run.1 == run.2 {
-                run.1 = design;
-                return true;
-            }
-        }
-        self.runs.push(Run(design, design, 1));
-        true
-    }
-
-    /// Whether `design` is a member.
-    pub fn contains(&self, design: usize) -> bool {
-        let k = self.runs.partition_point(|run| run.1 < design);
-        self.runs.get(k).is_some_and(|&Run(first, _, step)| {
-            design >= first && (design - first).is_multiple_of(step)
-        })
-    }
-
-    /// Number of members.
-    pub fn len(&self) -> usize {
-        self.runs
-            .iter()
-            .map(|&Run(first, last, step)| (last - first) / step + 1)
-            .sum()
-    }
-
-    /// Whether the set is empty.
-    pub fn is_empty(&self) -> bool {
-        self.runs.is_empty()
-    }
-
-    /// The greatest member.
-    pub fn last(&self) -> Option<usize> {
-        self.runs.last().map(|run| run.1)
-    }
-
-    /// The members, ascending.
-    pub fn iter(&self) -> impl Iterator<Item = usize> + '_ {
-        self.runs
-            .iter()
-            .flat_map(|&Run(first, last, step)| (first..=last).step_by(step))
-    }
-}
-
-impl FromIterator<usize> for DesignSet {
-    /// Collects ascending indices (any index not above the previous one is skipped).
-    fn from_iter<I: IntoIterator<Item = usize>>(iter: I) -> Self {
-        let mut set = DesignSet::default();
-        for design in iter {
-            set.push(design);
-        }
-        set
-    }
-}
-
-impl TryFrom<Vec<Run>> for DesignSet {
-    type Error = String;
-
-    fn try_from(runs: Vec<Run>) -> Result<Self, String> {
-        let mut previous: Option<usize> = None;
-        for &Run(first, last, step) in &runs {
-            if step == 0 || last < first || (last - first) % step != 0 {
-                return Err(format!("malformed run [{first}, {last}, {step}]"));
-            }
-            if previous.is_some_and(|p| first <= p) {
-                return Err(format!(
-                    "run [{first}, {last}, {step}] is not above the previous run"
-                ));
-            }
-            previous = Some(last);
-        }
-        Ok(DesignSet { runs })
-    }
-}
-
-impl From<DesignSet> for Vec<Run> {
-    fn from(set: DesignSet) -> Self {
-        set.runs
-    }
-}
-
-impl fmt::Display for DesignSet {
-    /// Lists the runs, e.g. `0-9, 12, 15-27 step 3` (the first 20 runs, then a count).
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        const SHOWN: usize = 20;
-        let mut parts: Vec<String> = self
-            .runs
-            .iter()
-            .take(SHOWN)
-            .map(|&Run(first, last, step)| match (last - first, step) {
-                (0, _) => first.to_string(),
-                (_, 1) => format!("{first}-{last}"),
-                _ => format!("{first}-{last} step {step}"),
-            })
-            .collect();
-        if self.runs.len() > SHOWN {
-            parts.push(format!("… ({} runs in all)", self.runs.len()));
-        }
-        f.write_str(&parts.join(", "))
-    }
-}
 
 /// The digits of `index` in the mixed radix `radices` (last digit fastest): the grid position
 /// of a design, one entry per axis.
@@ -455,6 +203,37 @@ impl Designs {
             .zip(self.values(index)?)
             .collect())
     }
+
+    /// The first design whose case `design_case` refuses, as bad input naming the spec file, the
+    /// line of the axis that set the offending field (the first axis when the refusal names no
+    /// swept field), the design's value and the case's reason; `None` when every design is valid.
+    pub fn invalid_design(&self, spec: &SweepSpec, design_case: impl Fn(usize) -> Result<(), SweepError>) -> Option<SweepError> {
+        let (index, error) = (0..self.len()).find_map(|i| design_case(i).err().map(|e| (i, e)))?;
+        let reason = match error {
+            SweepError::Evaluator { message } => message.trim_start_matches(&format!("design {index}: ")).trim_start_matches([':', ' ']).to_string(),
+            other => other.to_string(),
+        };
+        let (k, axis) = spec
+            .axes()
+            .iter()
+            .enumerate()
+            .find(|(_, axis)| axis.fields.iter().any(|f| reason.contains(f.as_str())))
+            .or_else(|| spec.axes().iter().enumerate().next())?;
+        let values = self.overrides(index).ok()?;
+        let value = values
+            .iter()
+            .filter(|(field, _)| axis.fields.contains(field))
+            .map(|(field, v)| format!("{field} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        Some(SweepError::Invalid {
+            path: spec.spec_path().to_path_buf(),
+            line: axis.line,
+            field: format!("axis[{k}]"),
+            value: format!("{value} (design {index})"),
+            allowed: format!("makes an invalid case: {reason}; narrow the axis range"),
+        })
+    }
 }
 
 /// The grid values of an axis: its list, or `count` points from `from` to `to` (both exact),
@@ -533,28 +312,6 @@ fn latin_hypercube(samples: usize, axes: usize, seed: u64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_shard_is_stored_as_one_run_and_answers_membership() {
-        let set: DesignSet = Shard { index: 2, count: 5 }.indices(1000).collect();
-        assert_eq!(
-            serde_json::to_string(&set).ok().as_deref(),
-            Some("[[2,997,5]]")
-        );
-        assert_eq!(set.len(), 200);
-        assert!(set.contains(997) && set.contains(2) && !set.contains(3) && !set.contains(1002));
-        assert_eq!(set.iter().nth(3), Some(17));
-    }
-
-    #[test]
-    fn design_sets_refuse_descending_pushes_and_malformed_runs() {
-        let mut set = DesignSet::default();
-        assert!(set.push(4) && set.push(9) && !set.push(9) && !set.push(1));
-        assert_eq!(set.iter().collect::<Vec<_>>(), [4, 9]);
-        for bad in ["[[5,3,1]]", "[[0,4,3]]", "[[0,4,0]]", "[[0,4,2],[3,3,1]]"] {
-            assert!(serde_json::from_str::<DesignSet>(bad).is_err(), "{bad}");
-        }
-    }
 
     #[test]
     fn latin_hypercube_jitter_stays_strictly_inside_its_stratum() {

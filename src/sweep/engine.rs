@@ -4,9 +4,9 @@
 //! clear is analysed by the one stability core ([`crate::flutter::analyse`], the code
 //! `barchain flutter --method ss|p` runs), so a dataset row and a single analysis agree.
 
-use super::dataset::{Backend, DesignResult, Flag};
+use super::dataset::{DesignResult, Flag};
 use super::designs::Designs;
-use crate::screen::{self, ScreenPoint};
+use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
 use super::spec::{FlowModel, SweepSpec};
 use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};
@@ -57,7 +57,8 @@ pub struct Evaluator<'a> {
 }
 
 /// Time spent per phase by all workers together (CPU seconds, so they can exceed the wall
-/// time on several cores), and the work done: the manifest's throughput figures.
+/// time on several cores; the screen, one batch per chunk, counts its wall time), and the work
+/// done: the manifest's throughput figures.
 #[derive(Default, Debug)]
 pub struct PhaseTimes {
     modes_ns: AtomicU64,
@@ -166,13 +167,19 @@ impl<'a> Evaluator<'a> {
         self.scalings.get_or_try_insert(key, || Ok(Scaling::for_case(case, self.theory, &y_mid)?))
     }
 
-    /// The f64 CPU screen of one design on the sweep's speeds.
-    fn screen_cpu(&self, model: &ModalModel) -> Vec<ScreenPoint> {
+    /// Screens `models` on the sweep's speeds with `screener`, counting the time and the
+    /// eigenproblems; `indices[d]` is the design of `models[d]`, for messages.
+    fn screen(&self, screener: &dyn Screener, indices: &[usize], models: &[ModalModel]) -> Result<Vec<ScreenPoint>, SweepError> {
         let started = Instant::now();
-        let points = screen::screen_cpu(model, self.flow(), &self.speeds);
+        let points = screener.screen_models(models, self.flow(), &self.speeds).map_err(|e| SweepError::Evaluator {
+            message: match e {
+                ScreenError::Pack { position, error } => format!("design {}: {error}", indices[position]),
+                device => device.to_string(),
+            },
+        })?;
         PhaseTimes::add(&self.times.screen_ns, started);
         self.times.screen_eigenproblems.fetch_add(points.len() as u64, Ordering::Relaxed);
-        points
+        Ok(points)
     }
 
     /// The airload the screen and the core solve.
@@ -180,39 +187,17 @@ impl<'a> Evaluator<'a> {
         self.method.flow()
     }
 
-    /// Evaluate a chunk of designs on the CPU backend: models, f64 screen, stability core.
-    pub fn evaluate_cpu(&self, indices: &[usize]) -> Result<Vec<DesignResult>, SweepError> {
-        indices
-            .par_iter()
-            .map(|&i| {
-                let model = self.model(i)?;
-                let points = self.screen_cpu(&model);
-                self.finish(i, &model, &points, Backend::Cpu)
-            })
-            .collect()
-    }
-
-    /// Evaluate a chunk of designs with the GPU screen: models on the CPU (rayon), every
-    /// (design, speed) state matrix built and solved in f32 on the GPU in one batch, then
-    /// the same f64 stability core as the CPU path.
-    #[cfg(feature = "gpu")]
-    pub fn evaluate_gpu(&self, indices: &[usize], gpu: &crate::gpu::GpuScreen) -> Result<Vec<DesignResult>, SweepError> {
+    /// Evaluate a chunk of designs: models on the CPU (rayon), every (design, speed) screened
+    /// in one batch by `screener` (f64 CPU or f32 GPU), then the f64 stability core.
+    pub fn evaluate(&self, indices: &[usize], screener: &dyn Screener) -> Result<Vec<DesignResult>, SweepError> {
         let models: Vec<ModalModel> = indices.par_iter().map(|&i| self.model(i)).collect::<Result<_, _>>()?;
-        let packed = indices
-            .iter()
-            .zip(&models)
-            .map(|(&i, m)| screen::PackedModel::new(m, self.flow()).map_err(|e| SweepError::Evaluator { message: format!("design {i}: {e}") }))
-            .collect::<Result<Vec<_>, _>>()?;
-        let started = Instant::now();
-        let points = gpu.screen(&packed, &self.speeds).map_err(|e| SweepError::Evaluator { message: format!("GPU screen: {e}") })?;
-        PhaseTimes::add(&self.times.screen_ns, started);
-        self.times.screen_eigenproblems.fetch_add(points.len() as u64, Ordering::Relaxed);
+        let points = self.screen(screener, indices, &models)?;
         let per_design = self.speeds.len();
         indices
             .par_iter()
             .zip(models.par_iter())
             .zip(points.par_chunks(per_design))
-            .map(|((&i, model), design_points)| self.finish(i, model, design_points, Backend::Gpu))
+            .map(|((&i, model), design_points)| self.finish(i, model, design_points, screener.backend()))
             .collect()
     }
 
@@ -225,7 +210,8 @@ impl<'a> Evaluator<'a> {
         if summary.unconverged && backend == Backend::Gpu {
             // A GPU point whose QR hit its cap: screen this design again in f64 on the CPU.
             flags.push(Flag::GpuUnconverged);
-            summary = summarise(&self.screen_cpu(model), &self.speeds, divergence);
+            let points = self.screen(&CpuScreener, &[index], std::slice::from_ref(model))?;
+            summary = summarise(&points, &self.speeds, divergence);
         }
         let mut row = DesignResult {
             divergence_speed_m_s: divergence,

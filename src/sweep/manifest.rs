@@ -9,12 +9,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::dataset::{DesignResult, Flag};
-use super::designs::Shard;
+use super::shard::Shard;
 use super::spec::SweepSpec;
 use super::SweepError;
 
-/// Row counts of a dataset.
+/// Row counts of a dataset (counted row by row by the dataset writer, `Counts::add`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Counts {
     /// Designs in the whole sweep.
@@ -31,16 +30,6 @@ pub struct Counts {
     /// Of those, rows whose flutter speed moved by > 2 % or whose mode changed (`modes_unconverged`).
     #[serde(default)]
     pub modes_unconverged: usize,
-}
-
-impl Counts {
-    pub(crate) fn add(&mut self, row: &DesignResult) {
-        self.designs += 1;
-        self.flagged += usize::from(!row.flags.is_empty());
-        self.refined += usize::from(row.flags.contains(&Flag::Refined));
-        self.modes_checked += usize::from(row.flags.contains(&Flag::ModesChecked));
-        self.modes_unconverged += usize::from(row.flags.contains(&Flag::ModesUnconverged));
-    }
 }
 
 /// The JSON manifest written next to a dataset (`OUT.manifest.json`).
@@ -68,7 +57,8 @@ pub struct Manifest {
     /// Row counts, filled in by [`super::DatasetWriter::finish`] (or the merge).
     pub counts: Counts,
     /// Timings by phase, seconds: `total` and `evaluate` (wall clock), `write` (wall clock of
-    /// the chunk writes), `modes`, `screen`, `refine` (CPU seconds of all workers together).
+    /// the chunk writes), `screen` (wall clock of the screen batches), `modes`, `refine`,
+    /// `gradient` (CPU seconds of all workers together).
     pub timings_s: BTreeMap<String, f64>,
     /// Rates of this run: `designs_per_s` and `screen_eigenproblems_per_s` (over the wall time of
     /// the evaluation), `core_designs` (designs analysed by the stability core).

@@ -16,7 +16,8 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::dataset::{check_output_location, refuse_existing_outputs, OutputLock};
-use super::designs::{DesignSet, Shard};
+use super::design_set::DesignSet;
+use super::shard::Shard;
 use super::manifest::{io, manifest_path, partial_path, rename_into_place, Counts, Manifest};
 use super::SweepError;
 

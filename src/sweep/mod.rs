@@ -10,11 +10,13 @@
 
 pub mod cache;
 pub mod dataset;
+pub mod design_set;
 pub mod designs;
 pub mod engine;
 pub mod manifest;
 pub mod merge;
 pub mod run;
+pub mod shard;
 pub mod slurm;
 pub mod spec;
 
@@ -25,10 +27,12 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, WriteMode};
-pub use designs::{BaseValues, DesignSet, Designs, Shard};
+pub use design_set::DesignSet;
+pub use designs::Designs;
+pub use shard::Shard;
 pub use manifest::{Counts, Manifest};
 pub use merge::{merge, MergeOptions, MergeReport};
-pub use spec::SweepSpec;
+pub use spec::{BaseValues, SweepSpec};
 
 /// Errors of the sweep engine: spec validation, dataset I/O, resume, shards and merge.
 ///
@@ -133,6 +137,16 @@ pub enum SweepError {
         message: String,
     },
 }
+
+/// A refused run setting (a flag or an environment variable): [`SweepError::Setting`].
+pub(crate) fn setting_error(source_name: &str, value: &str, allowed: &str) -> SweepError {
+    SweepError::Setting {
+        source_name: source_name.to_string(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
 
 /// Test hook: milliseconds to pause after each committed chunk, so that a test (the SLURM one)
 /// can stop a run mid-way whatever the machine's speed. Unset in normal use.

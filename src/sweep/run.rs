@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::case::Case;
-use crate::sweep::{dataset, engine, run_sweep, DatasetWriter, DesignResult, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec, WriteMode};
+use crate::screen::{CpuScreener, Screener};
+use crate::sweep::{dataset, engine, run_sweep, DatasetWriter, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec, WriteMode};
 use crate::{Error, Wing};
 
 /// The screening backend asked for: `auto` (a hardware GPU if present, else the CPU), `gpu` (any
@@ -48,7 +49,7 @@ pub struct RunOutcome {
     pub already_done: usize,
 }
 
-/// Runs a sweep, screening on the backend `choice` opens ([`ScreenBackend::open`], after every
+/// Runs a sweep, screening on the backend `choice` opens ([`open_screener`], after every
 /// input check); `on_chunk(done, total)` is called after each chunk is evaluated
 /// and may stop the run by returning an error (chunks already written stay written).
 pub fn run_spec(
@@ -70,12 +71,12 @@ pub fn run_spec(
     let designs = Designs::new(spec, &base)?;
     // Every design's case, and the aerodynamic model of the shard's first, are checked before a
     // file is created: a config error must not leave a partial dataset behind.
-    let refusal = |error| spec.invalid_design(&designs, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
+    let refusal = |error| designs.invalid_design(spec, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
     let evaluator = engine::Evaluator::new(spec, case.clone(), &designs).map_err(refusal)?;
     if let Some(first) = designs.shard(run.shard).next() {
         Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero().into())?;
     }
-    let backend = ScreenBackend::open(choice)?;
+    let screener = open_screener(choice)?;
     let identity = RunIdentity::of(spec, run.shard)?;
     let mut writer = match DatasetWriter::open_with(lock, &designs, identity, &run.mode) {
         Err(SweepError::AlreadyComplete { .. }) => return Ok(RunOutcome { manifest: None, evaluated: 0, already_done: designs.len() }),
@@ -84,7 +85,7 @@ pub fn run_spec(
     let total = run.shard.len_of(designs.len());
     let mut done = writer.completed_designs().len();
     let evaluate = |chunk: &[usize]| {
-        let rows = backend.evaluate(&evaluator, chunk)?;
+        let rows = evaluator.evaluate(chunk, screener.as_ref())?;
         done += chunk.len();
         on_chunk(done, total)?;
         Ok(rows)
@@ -97,7 +98,7 @@ pub fn run_spec(
             return Err(e.into());
         }
     };
-    let mut manifest = Manifest::new(spec, backend.name(), backend.adapter())?;
+    let mut manifest = Manifest::new(spec, screener.backend().as_str(), screener.adapter())?;
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("write".into(), summary.write_s);
     for (phase, seconds) in evaluator.times.seconds() {
@@ -113,66 +114,28 @@ pub fn run_spec(
     Ok(RunOutcome { manifest: Some(manifest), evaluated: summary.evaluated, already_done: summary.already_done })
 }
 
-/// The screening backend of a sweep.
-pub enum ScreenBackend {
-    /// The f64 CPU screen.
-    Cpu,
-    /// The f32 wgpu screen.
-    #[cfg(feature = "gpu")]
-    Gpu(Box<crate::gpu::GpuScreen>),
-}
-
-impl ScreenBackend {
-    /// `cpu`; `auto`: a hardware adapter if there is one, else the CPU; `gpu`: any adapter,
-    /// software (llvmpipe) included, or an error.
-    pub fn open(choice: BackendChoice) -> Result<ScreenBackend, Error> {
-        match choice {
-            BackendChoice::Cpu => Ok(ScreenBackend::Cpu),
-            #[cfg(feature = "gpu")]
-            BackendChoice::Auto | BackendChoice::Gpu => {
-                let allow_software = choice == BackendChoice::Gpu;
-                match crate::gpu::GpuScreen::new(allow_software) {
-                    Ok(Some(gpu)) => Ok(ScreenBackend::Gpu(Box::new(gpu))),
-                    Ok(None) if choice == BackendChoice::Auto => Ok(ScreenBackend::Cpu),
-                    Ok(None) => Err(Error::Usage("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
-                    Err(e) if choice == BackendChoice::Auto => {
-                        eprintln!("notice: GPU adapter unusable ({e}); screening on the CPU");
-                        Ok(ScreenBackend::Cpu)
-                    }
-                    Err(e) => Err(Error::Output(format!("--backend gpu: {e}"))),
+/// The screen `choice` asks for: `cpu`; `auto`: a hardware adapter if there is one, else the
+/// CPU; `gpu`: any adapter, software (llvmpipe) included, or an error.
+pub fn open_screener(choice: BackendChoice) -> Result<Box<dyn Screener>, Error> {
+    match choice {
+        BackendChoice::Cpu => Ok(Box::new(CpuScreener)),
+        #[cfg(feature = "gpu")]
+        BackendChoice::Auto | BackendChoice::Gpu => {
+            let allow_software = choice == BackendChoice::Gpu;
+            match crate::gpu::GpuScreen::new(allow_software) {
+                Ok(Some(gpu)) => Ok(Box::new(gpu)),
+                Ok(None) if choice == BackendChoice::Auto => Ok(Box::new(CpuScreener)),
+                Ok(None) => Err(Error::Usage("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
+                Err(e) if choice == BackendChoice::Auto => {
+                    eprintln!("notice: GPU adapter unusable ({e}); screening on the CPU");
+                    Ok(Box::new(CpuScreener))
                 }
+                Err(e) => Err(Error::Output(format!("--backend gpu: {e}"))),
             }
-            #[cfg(not(feature = "gpu"))]
-            BackendChoice::Auto => Ok(ScreenBackend::Cpu),
-            #[cfg(not(feature = "gpu"))]
-            BackendChoice::Gpu => Err(Error::Usage("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
         }
-    }
-
-    /// Screens and refines one chunk of designs.
-    pub fn evaluate(&self, evaluator: &engine::Evaluator, chunk: &[usize]) -> Result<Vec<DesignResult>, SweepError> {
-        match self {
-            ScreenBackend::Cpu => evaluator.evaluate_cpu(chunk),
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(gpu) => evaluator.evaluate_gpu(chunk, gpu),
-        }
-    }
-
-    /// `cpu` or `gpu`, as in the manifest.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ScreenBackend::Cpu => "cpu",
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(_) => "gpu",
-        }
-    }
-
-    /// The adapter's summary (GPU only).
-    pub fn adapter(&self) -> Option<String> {
-        match self {
-            ScreenBackend::Cpu => None,
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(gpu) => Some(gpu.adapter_summary()),
-        }
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Auto => Ok(Box::new(CpuScreener)),
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Gpu => Err(Error::Usage("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
     }
 }

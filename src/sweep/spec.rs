@@ -28,12 +28,12 @@
 //! [`SweepSpec::load`] checks everything it can without the case; [`SweepSpec::validate_fields`]
 //! checks the field paths against the case through a closure.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::designs::BaseValues;
 use super::SweepError;
 
 /// Most speeds a spec may ask for (`speeds` from/to/step).
@@ -182,6 +182,28 @@ impl Axis {
     }
 }
 
+/// The case's current values of the swept fields (what `scale = true` axes multiply).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BaseValues(BTreeMap<String, f64>);
+
+impl BaseValues {
+    /// Records the case value of `field`.
+    pub fn insert(&mut self, field: &str, value: f64) {
+        self.0.insert(field.to_string(), value);
+    }
+
+    /// The case value of `field`, if recorded.
+    pub fn get(&self, field: &str) -> Option<f64> {
+        self.0.get(field).copied()
+    }
+}
+
+impl<S: Into<String>> FromIterator<(S, f64)> for BaseValues {
+    fn from_iter<I: IntoIterator<Item = (S, f64)>>(iter: I) -> Self {
+        BaseValues(iter.into_iter().map(|(k, v)| (k.into(), v)).collect())
+    }
+}
+
 /// A validated sweep spec. Its serialised form (JSON, in every manifest) is the spec "as parsed";
 /// [`SweepSpec::spec_hash`] hashes exactly that form.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -324,41 +346,4 @@ impl SweepSpec {
 /// Lower-case hexadecimal of a digest.
 pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-impl SweepSpec {
-    /// The first design whose case `design_case` refuses, as bad input naming the spec file, the
-    /// line of the axis that set the offending field (the first axis when the refusal names no
-    /// swept field), the design's value and the case's reason; `None` when every design is valid.
-    pub fn invalid_design(
-        &self,
-        designs: &super::Designs,
-        design_case: impl Fn(usize) -> Result<(), SweepError>,
-    ) -> Option<SweepError> {
-        let (index, error) = (0..designs.len()).find_map(|i| design_case(i).err().map(|e| (i, e)))?;
-        let reason = match error {
-            SweepError::Evaluator { message } => message.trim_start_matches(&format!("design {index}: ")).trim_start_matches([':', ' ']).to_string(),
-            other => other.to_string(),
-        };
-        let (k, axis) = self
-            .axes
-            .iter()
-            .enumerate()
-            .find(|(_, axis)| axis.fields.iter().any(|f| reason.contains(f.as_str())))
-            .or_else(|| self.axes.iter().enumerate().next())?;
-        let values = designs.overrides(index).ok()?;
-        let value = values
-            .iter()
-            .filter(|(field, _)| axis.fields.contains(field))
-            .map(|(field, v)| format!("{field} = {v}"))
-            .collect::<Vec<_>>()
-            .join(", ");
-        Some(SweepError::Invalid {
-            path: self.spec_path.clone(),
-            line: axis.line,
-            field: format!("axis[{k}]"),
-            value: format!("{value} (design {index})"),
-            allowed: format!("makes an invalid case: {reason}; narrow the axis range"),
-        })
-    }
 }

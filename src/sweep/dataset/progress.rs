@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::row::{csv_bytes, Backend};
-use crate::sweep::designs::{DesignSet, Shard};
+use crate::sweep::{DesignSet, Shard};
 use crate::sweep::manifest::{io, progress_path, write_atomically, Counts};
 use crate::sweep::spec::hex;
 use crate::sweep::SweepError;

@@ -5,7 +5,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sweep::SweepError;
+pub use crate::screen::Backend;
+use crate::sweep::{Counts, SweepError};
 
 /// Columns after the swept values, in order.
 pub const RESULT_COLUMNS: [&str; 10] = [
@@ -61,26 +62,6 @@ impl Flag {
     }
 }
 
-/// Where a design's screen ran.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Backend {
-    /// The f64 CPU screen.
-    Cpu,
-    /// The f32 GPU (WGSL) screen.
-    Gpu,
-}
-
-impl Backend {
-    /// The name written in the `backend` column.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Backend::Cpu => "cpu",
-            Backend::Gpu => "gpu",
-        }
-    }
-}
-
 /// The result of one design: one dataset row (the swept values come from the [`Designs`]).
 /// `None` is written as an empty cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,6 +95,17 @@ pub struct DesignResult {
     /// where undefined.
     #[serde(default)]
     pub gradients: Vec<Option<f64>>,
+}
+
+impl Counts {
+    /// Counts one more row.
+    pub(crate) fn add(&mut self, row: &DesignResult) {
+        self.designs += 1;
+        self.flagged += usize::from(!row.flags.is_empty());
+        self.refined += usize::from(row.flags.contains(&Flag::Refined));
+        self.modes_checked += usize::from(row.flags.contains(&Flag::ModesChecked));
+        self.modes_unconverged += usize::from(row.flags.contains(&Flag::ModesUnconverged));
+    }
 }
 
 impl DesignResult {

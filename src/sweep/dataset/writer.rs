@@ -8,7 +8,7 @@ use super::files::{check_output_location, refuse_existing_outputs, WriteMode};
 use super::lock::OutputLock;
 use super::progress::{continue_partial, start_partial, write_progress, ChunkRecord, Progress};
 use super::row::{csv_bytes, header, DesignResult};
-use crate::sweep::designs::{setting_error, DesignSet, Designs, Shard};
+use crate::sweep::{setting_error, DesignSet, Designs, Shard};
 use crate::sweep::manifest::{io, manifest_path, partial_path, progress_path, rename_into_place, Counts, Manifest};
 use crate::sweep::spec::SweepSpec;
 use crate::sweep::SweepError;

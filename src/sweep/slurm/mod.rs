@@ -17,7 +17,7 @@ use std::process::Command;
 
 mod scripts;
 
-use super::designs::setting_error;
+use super::setting_error;
 use super::manifest::io;
 use super::SweepError;
 

@@ -6,7 +6,7 @@ use crate::case::{Case, KappaSource, MstSource};
 use crate::flutter::LiftDeficiency;
 
 /// Which strip theory (§A3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum StripTheory {
     /// Standard 2-D strip theory: `κ = 1`, two-pole Jones `C`.

@@ -25,7 +25,7 @@ pub fn reference_frequency(model: &ModalModel) -> f64 {
 }
 
 /// Which airload enters the equations (§A4, §A5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Flow {
     /// Unsteady strip theory with the rational lift-deficiency `C` (§A4).

@@ -7,7 +7,7 @@
 use super::dataset::{DesignResult, Flag};
 use super::designs::Designs;
 use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
-use super::spec::{FlowModel, SweepSpec};
+use super::spec::SweepSpec;
 use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
@@ -104,10 +104,10 @@ impl<'a> Evaluator<'a> {
         for index in 0..designs.len() {
             design_case(&base, designs, index)?;
         }
-        let theory: StripTheory = spec.aero().into();
+        let theory = spec.aero();
         let method = match spec.flow() {
-            FlowModel::Unsteady => Method::Ss,
-            FlowModel::Squ => Method::P,
+            Flow::Unsteady => Method::Ss,
+            Flow::Squ => Method::P,
         };
         let checks = spec.check_modes(designs.len());
         let speeds = spec.speeds().speeds_m_s();

@@ -74,7 +74,7 @@ pub fn run_spec(
     let refusal = |error| designs.invalid_design(spec, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
     let evaluator = engine::Evaluator::new(spec, case.clone(), &designs).map_err(refusal)?;
     if let Some(first) = designs.shard(run.shard).next() {
-        Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero().into())?;
+        Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero())?;
     }
     let screener = open_screener(choice)?;
     let identity = RunIdentity::of(spec, run.shard)?;

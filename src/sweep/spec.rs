@@ -35,6 +35,8 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::SweepError;
+use crate::aero::StripTheory;
+use crate::flutter::Flow;
 
 /// Most speeds a spec may ask for (`speeds` from/to/step).
 pub const MAX_SPEEDS: usize = 100_000;
@@ -48,38 +50,6 @@ pub const MAX_SOBOL_SAMPLES: usize = 1 << 16;
 pub const MAX_SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
 
 mod schema;
-
-/// Strip-theory variant named by `aero` (theory.md §A).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum AeroModel {
-    /// Standard strip theory.
-    Sst,
-    /// Tip-corrected strip theory.
-    Tst,
-    /// Modified strip theory.
-    Mst,
-}
-
-impl From<AeroModel> for crate::aero::StripTheory {
-    fn from(aero: AeroModel) -> Self {
-        match aero {
-            AeroModel::Sst => crate::aero::StripTheory::Sst,
-            AeroModel::Tst => crate::aero::StripTheory::Tst,
-            AeroModel::Mst => crate::aero::StripTheory::Mst,
-        }
-    }
-}
-
-/// Flow model named by `flow`: unsteady (p-k / lag states) or steady quasi-unsteady (p method).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FlowModel {
-    /// Unsteady aerodynamics (theory.md §F3–§F4).
-    Unsteady,
-    /// Steady quasi-unsteady aerodynamics, p method (theory.md §F2).
-    Squ,
-}
 
 /// The free-stream speeds of every design: `from`, `from + step`, … up to `to` (m/s).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -209,8 +179,8 @@ impl<S: Into<String>> FromIterator<(S, f64)> for BaseValues {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepSpec {
     case: String,
-    aero: AeroModel,
-    flow: FlowModel,
+    aero: StripTheory,
+    flow: Flow,
     speeds: SpeedRange,
     sampling: Sampling,
     axes: Vec<Axis>,
@@ -260,13 +230,13 @@ impl SweepSpec {
         &self.spec_path
     }
 
-    /// The strip-theory variant.
-    pub fn aero(&self) -> AeroModel {
+    /// The strip-theory variant (§A3).
+    pub fn aero(&self) -> StripTheory {
         self.aero
     }
 
-    /// The flow model.
-    pub fn flow(&self) -> FlowModel {
+    /// The flow model: unsteady (§F3–§F4) or steady quasi-unsteady (§F2).
+    pub fn flow(&self) -> Flow {
         self.flow
     }
 

@@ -289,3 +289,51 @@ fn merge_refuses_a_missing_shard_unless_allowed_and_prints_a_summary() {
     assert_eq!(summary.trim(), "all.csv: 32 rows of 48 designs from 2 parts (backends cpu); 16 designs missing: 1-46 step 3; plot all.svg");
     refused(&run(dir.path(), &["merge", "part0.csv", "part2.csv", "--out", "part0.csv", "--allow-missing", "--force"]), &["is an input of this run"]);
 }
+
+/// The 2-design spec with GJ set to `gj` (an axis line) and EI at its case value.
+fn gj_spec(gj: &str) -> String {
+    SPEC.replace("from = 0.7\nto = 1.3\ncount = 6", "values = [1.0]").replace("from = 0.7\nto = 1.3\ncount = 8\nscale = true", gj)
+}
+
+#[test]
+fn an_unscaled_axis_far_below_the_case_value_warns_on_stderr_and_in_the_manifest() {
+    // Goland's GJ is 987 600 N·m²; absolute values of 5 000–8 000 N·m² are < 1/100 of it.
+    let dir = sweep_dir();
+    std::fs::write(dir.path().join("spec.toml"), gj_spec("values = [5000.0, 8000.0]")).expect("spec");
+    let out = sweep(dir.path(), &[]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let message = stderr(&out);
+    for needle in ["warning: ", "spec.toml line 11", "axis[1]", "structure.GJ", "8e-3 times its case value 987600", "add scale = true"] {
+        assert!(message.contains(needle), "`{needle}` not in: {message}");
+    }
+    let manifest = Manifest::read(&manifest_path(&dir.path().join("out.csv"))).expect("manifest");
+    assert_eq!(manifest.warnings.len(), 1, "{:?}", manifest.warnings);
+    assert!(message.contains(&manifest.warnings[0]), "{message}");
+}
+
+#[test]
+fn a_scaled_axis_or_absolute_values_near_the_case_value_draw_no_warning() {
+    let dir = sweep_dir();
+    for (k, gj) in ["values = [0.9, 1.1]\nscale = true", "values = [9.0e5, 1.1e6]", "values = [1.0e3, 1.0e6]"].into_iter().enumerate() {
+        std::fs::write(dir.path().join("spec.toml"), gj_spec(gj)).expect("spec");
+        let out_name = format!("out{k}.csv");
+        let out = run(dir.path(), &["sweep", "spec.toml", "--backend", "cpu", "--quiet", "--out", &out_name, "--no-plot"]);
+        assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+        assert!(!stderr(&out).contains("warning"), "{gj}: {}", stderr(&out));
+        let manifest = Manifest::read(&manifest_path(&dir.path().join(&out_name))).expect("manifest");
+        assert!(manifest.warnings.is_empty(), "{gj}: {:?}", manifest.warnings);
+    }
+}
+
+#[test]
+fn an_unscaled_axis_warns_beyond_a_factor_of_100_either_way_and_not_within_it() {
+    let dir = sweep_dir();
+    let base: barchain::sweep::BaseValues = [("structure.EI", 9_772_200.0), ("structure.GJ", 987_600.0)].into_iter().collect();
+    // Above: 1.0e8 is 101 times GJ (warns), 9.8e7 is 99 times (does not).
+    for (gj, warns) in [("values = [1.0e8]", true), ("values = [9.8e7]", false), ("from = 1.0e8\nto = 2.0e8\ncount = 2", true), ("values = [1.0e4]", false)] {
+        std::fs::write(dir.path().join("spec.toml"), gj_spec(gj)).expect("spec");
+        let spec = barchain::sweep::SweepSpec::load(&dir.path().join("spec.toml")).expect("spec");
+        let warnings = spec.unscaled_axis_warnings(&base);
+        assert_eq!(warnings.len(), usize::from(warns), "{gj}: {warnings:?}");
+    }
+}

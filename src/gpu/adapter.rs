@@ -49,6 +49,7 @@ pub(crate) fn choose_adapter(allow_software: bool) -> Option<wgpu::Adapter> {
 }
 
 fn best_adapter(backends: wgpu::Backends, allow_software: bool) -> Option<wgpu::Adapter> {
+    ensure_runtime_dir();
     let desc = wgpu::InstanceDescriptor { backends, ..wgpu::InstanceDescriptor::new_without_display_handle() };
     let instance = wgpu::Instance::new(desc.with_env());
     let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
@@ -57,4 +58,31 @@ fn best_adapter(backends: wgpu::Backends, allow_software: bool) -> Option<wgpu::
         .filter(is_capable)
         .filter(|a| allow_software || !is_software(&a.get_info()))
         .max_by_key(|a| rank(&a.get_info()))
+}
+
+/// Gives the process a private `XDG_RUNTIME_DIR` when it has none, before any driver probes the
+/// windowing system: Mesa's Wayland/EGL probes otherwise print `XDG_RUNTIME_DIR is invalid or
+/// not set` on headless machines. The folder is `barchain-runtime-UID` in the temp folder,
+/// created `0700`; one that is not ours alone (another owner, a link, open permissions) is left
+/// unused.
+fn ensure_runtime_dir() {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+                return;
+            }
+            let Ok(uid) = std::fs::metadata("/proc/self").map(|m| m.uid()) else { return };
+            let dir = std::env::temp_dir().join(format!("barchain-runtime-{uid}"));
+            // An existing folder is checked below like a new one.
+            let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+            let private = std::fs::symlink_metadata(&dir)
+                .is_ok_and(|m| m.is_dir() && m.uid() == uid && m.permissions().mode() & 0o077 == 0);
+            if private {
+                std::env::set_var("XDG_RUNTIME_DIR", &dir);
+            }
+        });
+    }
 }

@@ -2,7 +2,8 @@
 //! `(design, speed)` build the state matrix `A(U)`, take its eigenvalues and reduce them to a
 //! [`ScreenPoint`]. The CPU twin here ([`screen_cpu`], f64) and the GPU kernel
 //! (`shaders/screen.wgsl`, f32, driven by `crate::gpu`) run the same algorithm on the same
-//! scaled matrices and apply the same reduction rule ([`ScreenPoint::from_scaled_eigenvalues`]).
+//! scaled matrices and apply the same reduction rule ([`ScreenPoint::from_scaled_eigenvalues`]);
+//! both implement the contract [`Screener`]. This module sits below `sweep` and `gpu`.
 //!
 //! # Time scaling
 //! With `ω_ref` the largest retained structural frequency, time `τ = ω_ref t` and the state

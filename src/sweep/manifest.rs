@@ -60,6 +60,10 @@ pub struct Manifest {
     /// the chunk writes), `screen` (wall clock of the screen batches), `modes`, `refine`,
     /// `gradient` (CPU seconds of all workers together).
     pub timings_s: BTreeMap<String, f64>,
+    /// Warnings about the spec against its case ([`SweepSpec::unscaled_axis_warnings`]), also
+    /// printed when the run starts.
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Rates of this run: `designs_per_s` and `screen_eigenproblems_per_s` (over the wall time of
     /// the evaluation), `core_designs` (designs analysed by the stability core).
     #[serde(default)]
@@ -85,6 +89,7 @@ impl Manifest {
             shard: Shard::WHOLE,
             counts: Counts::default(),
             timings_s: BTreeMap::new(),
+            warnings: Vec::new(),
             throughput: BTreeMap::new(),
         })
     }

@@ -1,8 +1,10 @@
 //! The batched sweep engine: a sweep spec ([`spec`]) names a case and the fields to vary; its
-//! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), evaluated
-//! chunk by chunk, and written to a resumable, shardable CSV dataset ([`dataset`]) whose shard
-//! parts can be joined again ([`merge`](mod@merge)) and summarised in a plot ([`crate::report::sweep`]); on a
-//! cluster the shards run as a SLURM array job ([`slurm`]).
+//! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), split
+//! into [`shard`]s, evaluated chunk by chunk ([`engine`], screening through a
+//! [`Screener`](crate::screen::Screener)), and written to a resumable, shardable CSV dataset
+//! ([`dataset`]) whose shard parts can be joined again ([`merge`](mod@merge)) and summarised in
+//! a plot ([`crate::report::sweep`]); on a cluster the shards run as a SLURM array job
+//! ([`slurm`]).
 //!
 //! [`run_sweep`] is the generic driver: it owns the chunking, resume, sharding and progress
 //! display, and takes the physics as a closure, so that all of that is testable with a fake

@@ -69,6 +69,10 @@ pub fn run_spec(
     let lock = dataset::OutputLock::acquire(out)?;
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
     let designs = Designs::new(spec, &base)?;
+    let warnings = spec.unscaled_axis_warnings(&base);
+    for warning in &warnings {
+        eprintln!("warning: {warning}");
+    }
     // Every design's case, and the aerodynamic model of the shard's first, are checked before a
     // file is created: a config error must not leave a partial dataset behind.
     let refusal = |error| designs.invalid_design(spec, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
@@ -99,6 +103,7 @@ pub fn run_spec(
         }
     };
     let mut manifest = Manifest::new(spec, screener.backend().as_str(), screener.adapter())?;
+    manifest.warnings = warnings;
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("write".into(), summary.write_s);
     for (phase, seconds) in evaluator.times.seconds() {

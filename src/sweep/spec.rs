@@ -48,6 +48,9 @@ pub const MAX_LHS_SAMPLES: usize = 1_000_000;
 pub const MAX_SOBOL_SAMPLES: usize = 1 << 16;
 /// Most axes of a Sobol sequence (its number of dimensions).
 pub const MAX_SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
+/// An axis without `scale = true` whose values all lie more than this factor above or below the
+/// case value draws a warning ([`SweepSpec::unscaled_axis_warnings`]).
+pub const UNSCALED_AXIS_WARNING_FACTOR: f64 = 100.0;
 
 mod schema;
 
@@ -149,6 +152,15 @@ impl Axis {
     /// Whether values are spaced (or drawn) in the logarithm.
     pub fn is_log(&self) -> bool {
         matches!(self.values, AxisValues::Range { log: true, .. })
+    }
+
+    /// The least and greatest `|value|` the axis takes (0 when a range spans zero).
+    fn magnitudes(&self) -> (f64, f64) {
+        match &self.values {
+            AxisValues::List(values) => values.iter().fold((f64::INFINITY, 0.0), |(lo, hi), v| (lo.min(v.abs()), hi.max(v.abs()))),
+            AxisValues::Range { from, to, .. } if *from <= 0.0 && *to >= 0.0 => (0.0, from.abs().max(to.abs())),
+            AxisValues::Range { from, to, .. } => (from.abs().min(to.abs()), from.abs().max(to.abs())),
+        }
     }
 }
 
@@ -287,6 +299,31 @@ impl SweepSpec {
             }
         }
         Ok(base)
+    }
+
+    /// Warnings for the axes without `scale = true` whose values all lie more than
+    /// [`UNSCALED_AXIS_WARNING_FACTOR`] times above or below a field's case value in `base`
+    /// (e.g. `structure.GJ` from 0.6 to 1.4 on a case with GJ = 10⁶ N·m²): such values replace
+    /// the case value, which is rarely meant; factors of it need `scale = true`.
+    pub fn unscaled_axis_warnings(&self, base: &BaseValues) -> Vec<String> {
+        let mut warnings = Vec::new();
+        for (k, axis) in self.axes.iter().enumerate().filter(|(_, axis)| !axis.scale) {
+            let (lo, hi) = axis.magnitudes();
+            for field in &axis.fields {
+                let Some(case) = base.get(field).map(f64::abs).filter(|v| v.is_finite() && *v > 0.0) else { continue };
+                let far = hi * UNSCALED_AXIS_WARNING_FACTOR < case || lo > case * UNSCALED_AXIS_WARNING_FACTOR;
+                if far {
+                    warnings.push(format!(
+                        "{} line {}: axis[{k}] sets {field} to values from {lo} to {hi} (in magnitude) without scale = true, \
+                         {:.0e} times its case value {case}: the values replace the case value; if they are factors of it, add scale = true",
+                        self.spec_path.display(),
+                        axis.line,
+                        if hi * UNSCALED_AXIS_WARNING_FACTOR < case { hi / case } else { lo / case },
+                    ));
+                }
+            }
+        }
+        warnings
     }
 
     /// A stable identity of the spec: SHA-256 (hex) of its serialised form, which leaves out

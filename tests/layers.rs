@@ -7,8 +7,8 @@
 //! for the module that defines the item. At each level the children of one module form a graph
 //! (a child stands for its whole subtree); a child naming its parent's own items, or a parent its
 //! children, is containment, not layering. `#[cfg(test)]` modules, comments and string contents
-//! are ignored. `cargo test --test layers -- --nocapture` prints the graph of the crate's
-//! top-level modules.
+//! are ignored. `cargo test --release --test layers -- --nocapture` prints the graph, level by
+//! level.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -407,14 +407,15 @@ fn no_module_imports_a_sibling_that_imports_it_back() {
             cycles.push(format!("in {scope}: {}\n{}", cycle.join(" → "), witnesses.join("\n")));
         }
     }
-    println!("top-level module dependencies:");
-    let top = levels.get(&Vec::new()).cloned().unwrap_or_default();
-    let mut by_module: BTreeMap<&String, Vec<&String>> = BTreeMap::new();
-    for (a, b) in top.keys() {
-        by_module.entry(a).or_default().push(b);
-    }
-    for (module, deps) in by_module {
-        println!("  {module} → {}", deps.iter().map(|d| d.as_str()).collect::<Vec<_>>().join(", "));
+    for (parent, edges) in &levels {
+        println!("in {}:", if parent.is_empty() { "crate".to_string() } else { parent.join("::") });
+        let mut by_module: BTreeMap<&String, Vec<&String>> = BTreeMap::new();
+        for (a, b) in edges.keys() {
+            by_module.entry(a).or_default().push(b);
+        }
+        for (module, deps) in by_module {
+            println!("  {module} → {}", deps.iter().map(|d| d.as_str()).collect::<Vec<_>>().join(", "));
+        }
     }
     assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
 }

@@ -86,3 +86,20 @@ fn ensure_runtime_dir() {
         });
     }
 }
+
+#[cfg(all(test, unix))]
+mod tests {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+
+    #[test]
+    fn an_unset_runtime_dir_becomes_a_private_folder_of_ours() {
+        // The only test of this binary that touches the variable (and the first to probe).
+        std::env::remove_var("XDG_RUNTIME_DIR");
+        super::ensure_runtime_dir();
+        let dir = std::env::var_os("XDG_RUNTIME_DIR").expect("XDG_RUNTIME_DIR set");
+        let meta = std::fs::symlink_metadata(&dir).expect("the folder exists");
+        let own = std::fs::metadata("/proc/self").expect("/proc/self").uid();
+        assert!(meta.is_dir() && meta.uid() == own, "{dir:?}");
+        assert_eq!(meta.permissions().mode() & 0o777, 0o700, "{dir:?}");
+    }
+}

@@ -314,7 +314,7 @@ impl SweepSpec {
                 let far = hi * UNSCALED_AXIS_WARNING_FACTOR < case || lo > case * UNSCALED_AXIS_WARNING_FACTOR;
                 if far {
                     warnings.push(format!(
-                        "{} line {}: axis[{k}] sets {field} to values from {lo} to {hi} (in magnitude) without scale = true, \
+                        "{} line {}: axis[{k}] sets {field} to values of magnitude {lo} to {hi} without scale = true, \
                          {:.0e} times its case value {case}: the values replace the case value; if they are factors of it, add scale = true",
                         self.spec_path.display(),
                         axis.line,

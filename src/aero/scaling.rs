@@ -5,7 +5,7 @@ use super::{AeroError, LiftDeficiency};
 use crate::case::{Case, EdgeVelocityFactor, KappaSource, MstSource};
 
 /// Which strip theory (§A3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum StripTheory {
     /// Standard 2-D strip theory: `κ = 1`, two-pole Jones `C`.

@@ -3,14 +3,16 @@
 
 mod fields;
 mod schema;
+mod speeds;
 mod validate;
 
 pub use schema::{
     AeroOptions, Analysis, Case, EdgeVelocityFactor, KappaSource, MstSource, PointMass, Section, SpanPosition,
-    SpeedRange, Station, Structure, SweepRoot, Wing,
+    Station, Structure, SweepRoot, Wing,
 };
 
-pub use validate::{validate_speeds, validate_work, MAX_MODES, MAX_SEGMENTS, MAX_SPEEDS};
+pub use speeds::{validate_speeds, SpeedRange, MAX_SPEEDS};
+pub use validate::{validate_work, MAX_MODES, MAX_SEGMENTS};
 
 use std::path::{Path, PathBuf};
 

@@ -1,5 +1,6 @@
 //! Case validation: every value checked against its allowed range, errors naming the field.
 
+use super::speeds::{validate_speeds, MAX_SPEEDS};
 use super::{Case, CaseError, Section, SpanPosition};
 use std::path::PathBuf;
 
@@ -7,8 +8,6 @@ use std::path::PathBuf;
 pub const MAX_SEGMENTS: usize = 20_000;
 /// Most retained modes: beyond this the stability solvers' work grows past seconds per speed.
 pub const MAX_MODES: usize = 40;
-/// Most speeds of one analysis (`--speeds`, `analysis.speeds` or the default grid).
-pub const MAX_SPEEDS: usize = 100_000;
 /// Widest ratio of the chain's characteristic stiffness-to-inertia values (bending
 /// `EI/(mass·l⁴)`, torsion `GJ/(inertia·l²)`, over every station) that f64 eigen solutions of
 /// the chain resolve: the chain's own spread (about `n⁴` between its lowest and highest modes)
@@ -214,21 +213,6 @@ impl Case {
         }
         Ok(())
     }
-}
-
-/// Check a speed range: `0 <= from < to`, `step > 0`, at most [`MAX_SPEEDS`] speeds.
-/// On failure returns (field, value, allowed).
-pub fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<(), (String, f64, String)> {
-    if !(from.is_finite() && from >= 0.0) {
-        return Err((format!("{prefix}.from"), from, "must be a finite speed >= 0 m/s".into()));
-    }
-    if !(to.is_finite() && to > from) {
-        return Err((format!("{prefix}.to"), to, format!("must be finite and > from = {from} m/s")));
-    }
-    if !(step.is_finite() && step > 0.0 && (to - from) / step < MAX_SPEEDS as f64) {
-        return Err((format!("{prefix}.step"), step, format!("must be > 0 with at most {MAX_SPEEDS} speeds in the range")));
-    }
-    Ok(())
 }
 
 /// Bound on `speeds × modes⁴` of one stability analysis. Measured on Goland p-k (README

@@ -27,7 +27,7 @@ pub fn reference_frequency(model: &ModalModel) -> f64 {
 }
 
 /// Which airload enters the equations (§A4, §A5).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Flow {
     /// Unsteady strip theory with the rational lift-deficiency `C` (§A4).

@@ -4,11 +4,9 @@ use std::sync::mpsc;
 
 use bytemuck::{Pod, Zeroable};
 
-use super::{adapter, GpuError};
-use crate::sweep::screen::{PackedModel, ScreenPoint, MAX_STATE};
+use super::{adapter, GpuError, WORKGROUP_SIZE};
+use crate::screen::{PackedModel, ScreenPoint, MAX_STATE};
 
-/// Workgroup width of both entry points (`@workgroup_size(64)` in the shader).
-pub(crate) const WORKGROUP_SIZE: u32 = 64;
 /// Default cap on invocations per dispatch: keeps one submission far below OS GPU watchdogs
 /// (~2 s) even on slow adapters, while big enough to fill any GPU.
 pub const DEFAULT_MAX_INVOCATIONS_PER_DISPATCH: u32 = 1 << 20;
@@ -183,7 +181,7 @@ impl GpuScreen {
     /// Screens every `(design, speed)`: result `design * speeds_m_s.len() + speed`.
     ///
     /// All designs share the speed list \[m/s\] (rounded to f32). The flow is the one each model
-    /// was packed for. Same algorithm and reduction as [`crate::sweep::screen::screen_cpu`], in
+    /// was packed for. Same algorithm and reduction as [`crate::screen::screen_cpu`], in
     /// f32.
     ///
     /// # Errors

@@ -21,11 +21,9 @@
 //! check it against the dense system). The same 3 × 3 matrix is singular exactly when
 //! `K − U² A` is: its determinant locates the full-order static divergence.
 
-mod plot;
 mod quasi_linear;
 mod range;
 
-pub use plot::static_response_plot;
 pub use range::{linear_range_warning, DefaultSpeeds, DEFAULT_TOP_FRACTION, LINEAR_DEFLECTION_LIMIT};
 pub use quasi_linear::{
     effective_inertia_increments, quasi_linear_flutter, SpeedModel, QuasiLinear, QuasiLinearOptions, QuasiLinearResult, WindOffPoint,

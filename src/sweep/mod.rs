@@ -1,8 +1,10 @@
 //! The batched sweep engine: a sweep spec ([`spec`]) names a case and the fields to vary; its
-//! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), evaluated
-//! chunk by chunk, and written to a resumable, shardable CSV dataset ([`dataset`]) whose shard
-//! parts can be joined again ([`merge`](mod@merge)) and summarised in a plot ([`plot`]); on a
-//! cluster the shards run as a SLURM array job ([`slurm`]).
+//! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), split
+//! into [`shard`]s, evaluated chunk by chunk ([`engine`], screening through a
+//! [`Screener`](crate::screen::Screener)), and written to a resumable, shardable CSV dataset
+//! ([`dataset`]) whose shard parts can be joined again ([`merge`](mod@merge)) and summarised in
+//! a plot ([`crate::report::sweep`]); on a cluster the shards run as a SLURM array job
+//! ([`slurm`]).
 //!
 //! [`run_sweep`] is the generic driver: it owns the chunking, resume, sharding and progress
 //! display, and takes the physics as a closure, so that all of that is testable with a fake
@@ -10,13 +12,13 @@
 
 pub mod cache;
 pub mod dataset;
+pub mod design_set;
 pub mod designs;
 pub mod engine;
 pub mod manifest;
 pub mod merge;
-pub mod plot;
 pub mod run;
-pub mod screen;
+pub mod shard;
 pub mod slurm;
 pub mod spec;
 
@@ -27,11 +29,12 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, WriteMode};
-pub use designs::{BaseValues, DesignSet, Designs, Shard};
+pub use design_set::DesignSet;
+pub use designs::Designs;
+pub use shard::Shard;
 pub use manifest::{Counts, Manifest};
 pub use merge::{merge, MergeOptions, MergeReport};
-pub use plot::write_summary_plot;
-pub use spec::SweepSpec;
+pub use spec::{BaseValues, SweepSpec};
 
 /// Errors of the sweep engine: spec validation, dataset I/O, resume, shards and merge.
 ///
@@ -159,6 +162,15 @@ impl SweepError {
             S::Analysis(e) => e.is_bad_input(),
             _ => false,
         }
+    }
+}
+
+/// A refused run setting (a flag or an environment variable): [`SweepError::Setting`].
+pub(crate) fn setting_error(source_name: &str, value: &str, allowed: &str) -> SweepError {
+    SweepError::Setting {
+        source_name: source_name.to_string(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
     }
 }
 

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use crate::case::Case;
-use crate::sweep::{dataset, engine, run_sweep, DatasetWriter, DesignResult, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec, WriteMode};
+use crate::screen::{CpuScreener, Screener};
+use crate::sweep::{dataset, engine, run_sweep, DatasetWriter, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec, WriteMode};
 use crate::{Error, Wing};
 
 /// The screening backend asked for: `auto` (a hardware GPU if present, else the CPU), `gpu` (any
@@ -63,7 +64,7 @@ pub struct RunStart<'a> {
     pub already_done: usize,
 }
 
-/// Runs a sweep, screening on the backend `choice` opens ([`ScreenBackend::open`], after every
+/// Runs a sweep, screening on the backend `choice` opens ([`open_screener`], after every
 /// input check); `on_start` is told what the run will do before the first chunk, and
 /// `on_chunk(done, total)` is called after each chunk is evaluated and may stop the run by
 /// returning an error (chunks already written stay written).
@@ -85,14 +86,18 @@ pub fn run_spec(
     let lock = dataset::OutputLock::acquire(out)?;
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
     let designs = Designs::new(spec, &base)?;
+    let warnings = spec.unscaled_axis_warnings(&base);
+    for warning in &warnings {
+        eprintln!("warning: {warning}");
+    }
     // Every design's case, and the aerodynamic model of the shard's first, are checked before a
     // file is created: a config error must not leave a partial dataset behind.
-    let refusal = |error| spec.invalid_design(&designs, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
+    let refusal = |error| designs.invalid_design(spec, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
     let evaluator = engine::Evaluator::new(spec, case.clone(), &designs).map_err(refusal)?;
     if let Some(first) = designs.shard(run.shard).next() {
-        Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero().into())?;
+        Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero())?;
     }
-    let backend = ScreenBackend::open(choice)?;
+    let screener = open_screener(choice)?;
     let identity = RunIdentity::of(spec, run.shard)?;
     let mut writer = match DatasetWriter::open_with(lock, &designs, identity, &run.mode) {
         Err(SweepError::AlreadyComplete { .. }) => return Ok(RunOutcome { manifest: None, evaluated: 0, already_done: designs.len() }),
@@ -100,9 +105,9 @@ pub fn run_spec(
     };
     let total = run.shard.len_of(designs.len());
     let mut done = writer.completed_designs().len();
-    on_start(&RunStart { backend: backend.name(), adapter: backend.adapter(), designs: designs.len(), shard_designs: total, already_done: done });
+    on_start(&RunStart { backend: screener.backend().as_str(), adapter: screener.adapter(), designs: designs.len(), shard_designs: total, already_done: done });
     let evaluate = |chunk: &[usize]| {
-        let rows = backend.evaluate(&evaluator, chunk)?;
+        let rows = evaluator.evaluate(chunk, screener.as_ref())?;
         done += chunk.len();
         on_chunk(done, total)?;
         Ok(rows)
@@ -115,7 +120,8 @@ pub fn run_spec(
             return Err(e);
         }
     };
-    let mut manifest = Manifest::new(spec, backend.name(), backend.adapter())?;
+    let mut manifest = Manifest::new(spec, screener.backend().as_str(), screener.adapter())?;
+    manifest.warnings = warnings;
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("write".into(), summary.write_s);
     for (phase, seconds) in evaluator.times.seconds() {
@@ -131,66 +137,28 @@ pub fn run_spec(
     Ok(RunOutcome { manifest: Some(manifest), evaluated: summary.evaluated, already_done: summary.already_done })
 }
 
-/// The screening backend of a sweep.
-pub enum ScreenBackend {
-    /// The f64 CPU screen.
-    Cpu,
-    /// The f32 wgpu screen.
-    #[cfg(feature = "gpu")]
-    Gpu(Box<crate::gpu::GpuScreen>),
-}
-
-impl ScreenBackend {
-    /// `cpu`; `auto`: a hardware adapter if there is one, else the CPU; `gpu`: any adapter,
-    /// software (llvmpipe) included, or an error.
-    pub fn open(choice: BackendChoice) -> Result<ScreenBackend, Error> {
-        match choice {
-            BackendChoice::Cpu => Ok(ScreenBackend::Cpu),
-            #[cfg(feature = "gpu")]
-            BackendChoice::Auto | BackendChoice::Gpu => {
-                let allow_software = choice == BackendChoice::Gpu;
-                match crate::gpu::GpuScreen::new(allow_software) {
-                    Ok(Some(gpu)) => Ok(ScreenBackend::Gpu(Box::new(gpu))),
-                    Ok(None) if choice == BackendChoice::Auto => Ok(ScreenBackend::Cpu),
-                    Ok(None) => Err(Error::Invalid("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
-                    Err(e) if choice == BackendChoice::Auto => {
-                        eprintln!("notice: GPU adapter unusable ({e}); screening on the CPU");
-                        Ok(ScreenBackend::Cpu)
-                    }
-                    Err(e) => Err(Error::Output(format!("--backend gpu: {e}"))),
+/// The screen `choice` asks for: `cpu`; `auto`: a hardware adapter if there is one, else the
+/// CPU; `gpu`: any adapter, software (llvmpipe) included, or an error.
+pub fn open_screener(choice: BackendChoice) -> Result<Box<dyn Screener>, Error> {
+    match choice {
+        BackendChoice::Cpu => Ok(Box::new(CpuScreener)),
+        #[cfg(feature = "gpu")]
+        BackendChoice::Auto | BackendChoice::Gpu => {
+            let allow_software = choice == BackendChoice::Gpu;
+            match crate::gpu::GpuScreen::new(allow_software) {
+                Ok(Some(gpu)) => Ok(Box::new(gpu)),
+                Ok(None) if choice == BackendChoice::Auto => Ok(Box::new(CpuScreener)),
+                Ok(None) => Err(Error::Invalid("--backend gpu: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers for llvmpipe)".into())),
+                Err(e) if choice == BackendChoice::Auto => {
+                    eprintln!("notice: GPU adapter unusable ({e}); screening on the CPU");
+                    Ok(Box::new(CpuScreener))
                 }
+                Err(e) => Err(Error::Output(format!("--backend gpu: {e}"))),
             }
-            #[cfg(not(feature = "gpu"))]
-            BackendChoice::Auto => Ok(ScreenBackend::Cpu),
-            #[cfg(not(feature = "gpu"))]
-            BackendChoice::Gpu => Err(Error::Invalid("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
         }
-    }
-
-    /// Screens and refines one chunk of designs.
-    pub fn evaluate(&self, evaluator: &engine::Evaluator, chunk: &[usize]) -> Result<Vec<DesignResult>, SweepError> {
-        match self {
-            ScreenBackend::Cpu => evaluator.evaluate_cpu(chunk),
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(gpu) => evaluator.evaluate_gpu(chunk, gpu),
-        }
-    }
-
-    /// `cpu` or `gpu`, as in the manifest.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ScreenBackend::Cpu => "cpu",
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(_) => "gpu",
-        }
-    }
-
-    /// The adapter's summary (GPU only).
-    pub fn adapter(&self) -> Option<String> {
-        match self {
-            ScreenBackend::Cpu => None,
-            #[cfg(feature = "gpu")]
-            ScreenBackend::Gpu(gpu) => Some(gpu.adapter_summary()),
-        }
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Auto => Ok(Box::new(CpuScreener)),
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Gpu => Err(Error::Invalid("--backend gpu: this build has no GPU support (feature `gpu`)".into())),
     }
 }

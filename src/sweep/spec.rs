@@ -28,13 +28,15 @@
 //! [`SweepSpec::load`] checks everything it can without the case; [`SweepSpec::validate_fields`]
 //! checks the field paths against the case through a closure.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::designs::BaseValues;
 use super::SweepError;
+use crate::aero::StripTheory;
+use crate::flutter::Flow;
 
 /// Most speeds a spec may ask for (`speeds` from/to/step).
 pub const MAX_SPEEDS: usize = 100_000;
@@ -46,40 +48,11 @@ pub const MAX_LHS_SAMPLES: usize = 1_000_000;
 pub const MAX_SOBOL_SAMPLES: usize = 1 << 16;
 /// Most axes of a Sobol sequence (its number of dimensions).
 pub const MAX_SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
+/// An axis without `scale = true` whose values all lie more than this factor above or below the
+/// case value draws a warning ([`SweepSpec::unscaled_axis_warnings`]).
+pub const UNSCALED_AXIS_WARNING_FACTOR: f64 = 100.0;
 
 mod schema;
-
-/// Strip-theory variant named by `aero` (theory.md §A).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum AeroModel {
-    /// Standard strip theory.
-    Sst,
-    /// Tip-corrected strip theory.
-    Tst,
-    /// Modified strip theory.
-    Mst,
-}
-
-impl From<AeroModel> for crate::aero::StripTheory {
-    fn from(aero: AeroModel) -> Self {
-        match aero {
-            AeroModel::Sst => crate::aero::StripTheory::Sst,
-            AeroModel::Tst => crate::aero::StripTheory::Tst,
-            AeroModel::Mst => crate::aero::StripTheory::Mst,
-        }
-    }
-}
-
-/// Flow model named by `flow`: unsteady (p-k / lag states) or steady quasi-unsteady (p method).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FlowModel {
-    /// Unsteady aerodynamics (theory.md §F3–§F4).
-    Unsteady,
-    /// Steady quasi-unsteady aerodynamics, p method (theory.md §F2).
-    Squ,
-}
 
 /// The free-stream speeds of every design (m/s): the case's speed-range type.
 pub use crate::case::SpeedRange;
@@ -158,6 +131,37 @@ impl Axis {
     pub fn is_log(&self) -> bool {
         matches!(self.values, AxisValues::Range { log: true, .. })
     }
+
+    /// The least and greatest `|value|` the axis takes (0 when a range spans zero).
+    fn magnitudes(&self) -> (f64, f64) {
+        match &self.values {
+            AxisValues::List(values) => values.iter().fold((f64::INFINITY, 0.0), |(lo, hi), v| (lo.min(v.abs()), hi.max(v.abs()))),
+            AxisValues::Range { from, to, .. } if *from <= 0.0 && *to >= 0.0 => (0.0, from.abs().max(to.abs())),
+            AxisValues::Range { from, to, .. } => (from.abs().min(to.abs()), from.abs().max(to.abs())),
+        }
+    }
+}
+
+/// The case's current values of the swept fields (what `scale = true` axes multiply).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BaseValues(BTreeMap<String, f64>);
+
+impl BaseValues {
+    /// Records the case value of `field`.
+    pub fn insert(&mut self, field: &str, value: f64) {
+        self.0.insert(field.to_string(), value);
+    }
+
+    /// The case value of `field`, if recorded.
+    pub fn get(&self, field: &str) -> Option<f64> {
+        self.0.get(field).copied()
+    }
+}
+
+impl<S: Into<String>> FromIterator<(S, f64)> for BaseValues {
+    fn from_iter<I: IntoIterator<Item = (S, f64)>>(iter: I) -> Self {
+        BaseValues(iter.into_iter().map(|(k, v)| (k.into(), v)).collect())
+    }
 }
 
 /// A validated sweep spec. Its serialised form (JSON, in every manifest) is the spec "as parsed";
@@ -165,8 +169,8 @@ impl Axis {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepSpec {
     case: String,
-    aero: AeroModel,
-    flow: FlowModel,
+    aero: StripTheory,
+    flow: Flow,
     speeds: SpeedRange,
     sampling: Sampling,
     axes: Vec<Axis>,
@@ -221,13 +225,13 @@ impl SweepSpec {
         &self.spec_path
     }
 
-    /// The strip-theory variant.
-    pub fn aero(&self) -> AeroModel {
+    /// The strip-theory variant (§A3).
+    pub fn aero(&self) -> StripTheory {
         self.aero
     }
 
-    /// The flow model.
-    pub fn flow(&self) -> FlowModel {
+    /// The flow model: unsteady (§F3–§F4) or steady quasi-unsteady (§F2).
+    pub fn flow(&self) -> Flow {
         self.flow
     }
 
@@ -280,6 +284,31 @@ impl SweepSpec {
         Ok(base)
     }
 
+    /// Warnings for the axes without `scale = true` whose values all lie more than
+    /// [`UNSCALED_AXIS_WARNING_FACTOR`] times above or below a field's case value in `base`
+    /// (e.g. `structure.GJ` from 0.6 to 1.4 on a case with GJ = 10⁶ N·m²): such values replace
+    /// the case value, which is rarely meant; factors of it need `scale = true`.
+    pub fn unscaled_axis_warnings(&self, base: &BaseValues) -> Vec<String> {
+        let mut warnings = Vec::new();
+        for (k, axis) in self.axes.iter().enumerate().filter(|(_, axis)| !axis.scale) {
+            let (lo, hi) = axis.magnitudes();
+            for field in &axis.fields {
+                let Some(case) = base.get(field).map(f64::abs).filter(|v| v.is_finite() && *v > 0.0) else { continue };
+                let far = hi * UNSCALED_AXIS_WARNING_FACTOR < case || lo > case * UNSCALED_AXIS_WARNING_FACTOR;
+                if far {
+                    warnings.push(format!(
+                        "{} line {}: axis[{k}] sets {field} to values of magnitude {lo} to {hi} without scale = true, \
+                         {:.0e} times its case value {case}: the values replace the case value; if they are factors of it, add scale = true",
+                        self.spec_path.display(),
+                        axis.line,
+                        if hi * UNSCALED_AXIS_WARNING_FACTOR < case { hi / case } else { lo / case },
+                    ));
+                }
+            }
+        }
+        warnings
+    }
+
     /// A stable identity of the spec: SHA-256 (hex) of its serialised form, which leaves out
     /// where the file lies, its layout and comments. Shard parts must agree on it to be merged.
     pub fn spec_hash(&self) -> Result<String, SweepError> {
@@ -307,41 +336,4 @@ impl SweepSpec {
 /// Lower-case hexadecimal of a digest.
 pub(crate) fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-impl SweepSpec {
-    /// The first design whose case `design_case` refuses, as bad input naming the spec file, the
-    /// line of the axis that set the offending field (the first axis when the refusal names no
-    /// swept field), the design's value and the case's reason; `None` when every design is valid.
-    pub fn invalid_design(
-        &self,
-        designs: &super::Designs,
-        design_case: impl Fn(usize) -> Result<(), SweepError>,
-    ) -> Option<SweepError> {
-        let (index, error) = (0..designs.len()).find_map(|i| design_case(i).err().map(|e| (i, e)))?;
-        let reason = match error {
-            SweepError::Evaluator { message } => message.trim_start_matches(&format!("design {index}: ")).trim_start_matches([':', ' ']).to_string(),
-            other => other.to_string(),
-        };
-        let (k, axis) = self
-            .axes
-            .iter()
-            .enumerate()
-            .find(|(_, axis)| axis.fields.iter().any(|f| reason.contains(f.as_str())))
-            .or_else(|| self.axes.iter().enumerate().next())?;
-        let values = designs.overrides(index).ok()?;
-        let value = values
-            .iter()
-            .filter(|(field, _)| axis.fields.contains(field))
-            .map(|(field, v)| format!("{field} = {v}"))
-            .collect::<Vec<_>>()
-            .join(", ");
-        Some(SweepError::Invalid {
-            path: self.spec_path.clone(),
-            line: axis.line,
-            field: format!("axis[{k}]"),
-            value: format!("{value} (design {index})"),
-            allowed: format!("makes an invalid case: {reason}; narrow the axis range"),
-        })
-    }
 }

@@ -44,7 +44,7 @@ fn check_spec(path: &Path, text: &str) -> Result<(), CliError> {
     let base = spec.validate_fields(|field| case.get(field).map_err(|e| e.to_string()))?;
     let designs = Designs::new(&spec, &base)?;
     barchain::gradient::Parameter::parse_names(spec.gradients(), &case)?;
-    if let Some(refusal) = spec.invalid_design(&designs, |i| design_case(&case, &designs, i).map(drop)) {
+    if let Some(refusal) = designs.invalid_design(&spec, |i| design_case(&case, &designs, i).map(drop)) {
         return Err(refusal.into());
     }
     println!(

@@ -2,7 +2,8 @@
 
 use crate::error::CliError;
 use barchain::sweep::manifest::manifest_path;
-use barchain::sweep::{merge, write_summary_plot, MergeOptions, MergeReport};
+use barchain::report::sweep::write_summary_plot;
+use barchain::sweep::{merge, MergeOptions, MergeReport};
 use clap::Args;
 use std::path::{Path, PathBuf};
 

@@ -6,7 +6,7 @@ use barchain::case::Case;
 use barchain::sweep::manifest::manifest_path;
 use barchain::sweep::dataset::plot_path;
 use barchain::sweep::run::{run_spec, BackendChoice, RunStart, SweepRun};
-use barchain::sweep::{write_summary_plot, Designs, RunOptions, Shard, SweepSpec, WriteMode};
+use barchain::sweep::{Designs, RunOptions, Shard, SweepSpec, WriteMode};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -80,7 +80,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         eprintln!("{}: already complete (see {}); nothing to resume", out.display(), manifest_file.display());
         return Ok(());
     };
-    let plot = if args.no_plot { String::new() } else { format!("; plot {}", write_summary_plot(&out, &spec)?.display()) };
+    let plot = if args.no_plot { String::new() } else { format!("; plot {}", barchain::report::sweep::write_summary_plot(&out, &spec)?.display()) };
     let counts = &manifest.counts;
     if counts.modes_unconverged > 0 {
         eprintln!(

@@ -2,7 +2,8 @@
 //! `(design, speed)` build the state matrix `A(U)`, take its eigenvalues and reduce them to a
 //! [`ScreenPoint`]. The CPU twin here ([`screen_cpu`], f64) and the GPU kernel
 //! (`shaders/screen.wgsl`, f32, driven by `crate::gpu`) run the same algorithm on the same
-//! scaled matrices and apply the same reduction rule ([`ScreenPoint::from_scaled_eigenvalues`]).
+//! scaled matrices and apply the same reduction rule ([`ScreenPoint::from_scaled_eigenvalues`]);
+//! both implement the contract [`Screener`]. This module sits below `sweep` and `gpu`.
 //!
 //! # Time scaling
 //! With `ω_ref` the largest retained structural frequency, time `τ = ω_ref t` and the state
@@ -23,6 +24,8 @@
 //! [`ModalModel::state_matrix`] (similarity-transformed), combined per power of `U` in f64 so
 //! that the f32 GPU copy ([`PackedModel`]) only rounds `O(1)` numbers.
 
+mod screener;
+
 use nalgebra::DMatrix;
 use thiserror::Error;
 
@@ -30,6 +33,7 @@ use crate::eig;
 use crate::flutter::{Flow, ModalModel};
 
 pub use crate::flutter::{reference_frequency, OSCILLATORY_FRACTION};
+pub use screener::{Backend, CpuScreener, ScreenError, Screener};
 
 /// Most retained modes a [`PackedModel`] holds.
 pub const MAX_MODES: usize = 6;

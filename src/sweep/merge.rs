@@ -4,7 +4,9 @@
 //! hash), the same barchain version and have identical headers; a design present in two parts
 //! is refused. Designs in no part are refused too, unless [`MergeOptions::allow_missing`], so an
 //! incomplete set of shards can still be inspected on request. Rows are copied byte for byte:
-//! merging the shards of a sweep gives the same CSV as running it unsharded. The output is
+//! merging the shards of a sweep gives the same CSV as running it unsharded. Parts may be CSV or
+//! Parquet in any mix (read as the same text cells, [`super::dataset::Table`]); the output's
+//! format follows its extension (`.parquet`, else CSV), so CSV shards merge into Parquet. The output is
 //! locked and checked as a sweep's is ([`super::dataset`]): never a part, and an existing file
 //! only with [`MergeOptions::force`].
 
@@ -15,9 +17,9 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::dataset::{check_output_location, refuse_existing_outputs, OutputLock};
+use super::dataset::{check_output_location, publish, refuse_existing_outputs, OutputLock, Table};
 use super::designs::{DesignSet, Shard};
-use super::manifest::{io, manifest_path, partial_path, rename_into_place, Counts, Manifest};
+use super::manifest::{io, manifest_path, partial_path, Counts, Manifest};
 use super::SweepError;
 
 /// How a merge treats gaps and an existing output.
@@ -64,40 +66,32 @@ impl fmt::Display for MergeReport {
     }
 }
 
-/// One part being read.
+/// One part being read (CSV or Parquet).
 struct Part {
     path: PathBuf,
     manifest: Manifest,
-    reader: csv::Reader<File>,
+    table: Table,
     rows: usize,
 }
 
 impl Part {
     fn open(path: &Path) -> Result<Part, SweepError> {
         let manifest = Manifest::read(&manifest_path(path))?;
-        let reader = csv::ReaderBuilder::new()
-            .from_path(path)
-            .map_err(|e| dataset_error(path, format!("cannot open the part: {e}")))?;
         Ok(Part {
             path: path.to_path_buf(),
             manifest,
-            reader,
+            table: Table::open(path)?,
             rows: 0,
         })
     }
 
     /// The next row and its design index.
-    fn next(&mut self) -> Result<Option<(usize, csv::ByteRecord)>, SweepError> {
-        let mut record = csv::ByteRecord::new();
-        let more = self
-            .reader
-            .read_byte_record(&mut record)
-            .map_err(|e| dataset_error(&self.path, format!("unreadable row: {e}")))?;
-        if !more {
+    fn next(&mut self) -> Result<Option<(usize, Vec<String>)>, SweepError> {
+        let Some(record) = self.table.rows.next().transpose()? else {
             return Ok(None);
-        }
-        let design = std::str::from_utf8(record.get(0).unwrap_or_default())
-            .ok()
+        };
+        let design = record
+            .first()
             .and_then(|text| text.parse::<usize>().ok())
             .ok_or_else(|| {
                 dataset_error(
@@ -124,7 +118,7 @@ fn dataset_error(path: &Path, message: String) -> SweepError {
 /// manifest, rows sorted by design index. Refuses designs in no part unless
 /// `options.allow_missing`, an existing output unless `options.force`, and a part as output.
 pub fn merge(parts: &[PathBuf], out: &Path, options: MergeOptions) -> Result<MergeReport, SweepError> {
-    let Some(first_path) = parts.first() else {
+    if parts.is_empty() {
         return Err(dataset_error(
             out,
             "merge needs at least one part".to_string(),
@@ -138,13 +132,9 @@ pub fn merge(parts: &[PathBuf], out: &Path, options: MergeOptions) -> Result<Mer
         .iter()
         .map(|p| Part::open(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let header = readers[0]
-        .reader
-        .byte_headers()
-        .map_err(|e| dataset_error(first_path, format!("unreadable header: {e}")))?
-        .clone();
+    let header = readers[0].table.header.clone();
     let reference = readers[0].manifest.clone();
-    for part in &mut readers {
+    for part in &readers {
         check_compatible(&reference, &header, part)?;
     }
     let total = readers[0].manifest.counts.designs_total;
@@ -174,7 +164,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, options: MergeOptions) -> Result<Mer
     };
     let manifest = merged_manifest(&readers, rows);
     manifest.write(&manifest_path(out))?;
-    rename_into_place(&partial, out)?;
+    publish(&partial, out, &manifest)?;
     Ok(MergeReport {
         out: out.to_path_buf(),
         parts: parts.len(),
@@ -188,16 +178,16 @@ pub fn merge(parts: &[PathBuf], out: &Path, options: MergeOptions) -> Result<Mer
 /// and the designs below `total` found in no part.
 fn write_sorted(
     readers: &mut [Part],
-    header: &csv::ByteRecord,
+    header: &[String],
     total: usize,
     partial: &Path,
 ) -> Result<(usize, DesignSet), SweepError> {
     let file = File::create(partial).map_err(io(partial, "create"))?;
     let mut writer = csv::Writer::from_writer(BufWriter::new(file));
     let write_error = |e: csv::Error| dataset_error(partial, format!("cannot write: {e}"));
-    writer.write_byte_record(header).map_err(write_error)?;
+    writer.write_record(header).map_err(write_error)?;
 
-    let mut current: Vec<Option<csv::ByteRecord>> = Vec::with_capacity(readers.len());
+    let mut current: Vec<Option<Vec<String>>> = Vec::with_capacity(readers.len());
     let mut queue = BinaryHeap::new();
     for (k, part) in readers.iter_mut().enumerate() {
         let next = part.next()?;
@@ -233,7 +223,7 @@ fn write_sorted(
         }
         next_expected = design + 1;
         if let Some(record) = current[k].take() {
-            writer.write_byte_record(&record).map_err(write_error)?;
+            writer.write_record(&record).map_err(write_error)?;
         }
         rows += 1;
         last = Some((design, k));
@@ -274,11 +264,7 @@ fn write_sorted(
 }
 
 /// Refuses a part whose spec, case, version or header differs from the reference.
-fn check_compatible(
-    reference: &Manifest,
-    header: &csv::ByteRecord,
-    part: &mut Part,
-) -> Result<(), SweepError> {
+fn check_compatible(reference: &Manifest, header: &[String], part: &Part) -> Result<(), SweepError> {
     let m = &part.manifest;
     let mismatch = if m.spec_hash != reference.spec_hash {
         Some(format!(
@@ -295,27 +281,15 @@ fn check_compatible(
             "barchain {} (the first part has {}): rerun the parts with one version",
             m.barchain_version, reference.barchain_version
         ))
+    } else if part.table.header != header {
+        Some(format!("header {:?} differs from the first part's {:?}", part.table.header.join(","), header.join(",")))
     } else {
         None
     };
-    if let Some(message) = mismatch {
-        return Err(dataset_error(&part.path, message));
+    match mismatch {
+        Some(message) => Err(dataset_error(&part.path, message)),
+        None => Ok(()),
     }
-    let own = part
-        .reader
-        .byte_headers()
-        .map_err(|e| dataset_error(&part.path, format!("unreadable header: {e}")))?;
-    if own != header {
-        return Err(dataset_error(
-            &part.path,
-            format!(
-                "header {:?} differs from the first part's {:?}",
-                String::from_utf8_lossy(own.as_slice()),
-                String::from_utf8_lossy(header.as_slice())
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// The merged manifest: the first part's, for the whole sweep, with counts and timings summed

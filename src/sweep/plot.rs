@@ -1,4 +1,4 @@
-//! The summary plot of a sweep dataset (SVG): a heat map of the flutter speed over a two-axis
+//! The summary plot of a sweep dataset (CSV or Parquet; SVG): a heat map of the flutter speed over a two-axis
 //! grid, otherwise the flutter speed against each axis, one panel per axis.
 
 use std::error::Error;
@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::dataset::plot_path;
+use super::dataset::{plot_path, Table};
 use super::designs::grid_position;
 use super::spec::{Sampling, SweepSpec};
 use super::SweepError;
@@ -31,20 +31,10 @@ impl Points {
             path: dataset.to_path_buf(),
             message,
         };
-        let open = || csv::Reader::from_path(dataset).map_err(|e| fail(format!("cannot open: {e}")));
-        let total = open()?.records().count();
+        let total = Table::open(dataset)?.rows.count();
         let stride = total.div_ceil(MAX_PLOTTED_ROWS).max(1);
-        let mut reader = open()?;
-        let headers = reader
-            .headers()
-            .map_err(|e| fail(format!("unreadable header: {e}")))?
-            .clone();
-        let column = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| fail(format!("has no column {name:?}")))
-        };
+        let table = Table::open(dataset)?;
+        let column = |name: &str| table.column(dataset, name);
         let design_column = column("design")?;
         let speed_column = column("flutter_speed_m_s")?;
         let axis_columns = spec
@@ -53,9 +43,9 @@ impl Points {
             .map(|axis| column(axis.fields.first().map_or("", String::as_str)))
             .collect::<Result<Vec<_>, _>>()?;
         let mut rows = Vec::new();
-        for (line, record) in reader.records().enumerate().step_by(stride) {
-            let record = record.map_err(|e| fail(format!("unreadable row {}: {e}", line + 1)))?;
-            let cell = |k: usize| record.get(k).unwrap_or_default();
+        for (line, record) in table.rows.enumerate().step_by(stride) {
+            let record = record?;
+            let cell = |k: usize| record.get(k).map_or("", String::as_str);
             let bad = |k: usize| fail(format!("row {}: {:?} is not a number", line + 1, cell(k)));
             let design = cell(design_column)
                 .parse::<usize>()

@@ -44,16 +44,19 @@ fn written_files(out: &Path) -> Vec<PathBuf> {
         manifest,
         lock_path(out),
         plot_path(out),
+        super::table::assembly_path(out),
     ]
 }
 
-/// Checks where dataset `out` goes, before anything is computed: its folder exists and is a
-/// folder, `out` is not a folder, and no file the run writes is one of `inputs`.
+/// Checks where dataset `out` goes, before anything is computed: its format is supported by this
+/// build, its folder exists and is a folder, `out` is not a folder, and no file the run writes is
+/// one of `inputs`.
 pub fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), SweepError> {
     let refuse = |path: &Path, message: String| SweepError::Output {
         path: path.to_path_buf(),
         message,
     };
+    super::table::check_format_supported(out)?;
     if out.as_os_str().is_empty() || out.file_name().is_none() {
         return Err(refuse(out, "is not a file name: give the dataset's file, e.g. --out results.csv".into()));
     }

@@ -12,6 +12,11 @@
 //! - at the end `OUT` (renamed from `OUT.partial`), `OUT.manifest.json` and the summary plot
 //!   ([`plot_path`]); the sidecar and the lock go.
 //!
+//! A Parquet dataset (`OUT` ending in `.parquet`, [`table`]) is written the same way: its rows
+//! go to the CSV working file `OUT.partial` chunk by chunk, with the same sidecar and resume;
+//! once complete, that file is converted to `OUT.tmp` (typed columns, the manifest in the
+//! metadata), renamed to `OUT`, and only then removed.
+//!
 //! A chunk is appended and fsynced before the sidecar (itself replaced atomically) records it,
 //! so a kill loses at most the chunk in flight: a resume checks every committed chunk against
 //! its checksum, truncates the partial file to the committed length and carries on with the
@@ -20,11 +25,18 @@
 
 mod files;
 mod lock;
+#[cfg(feature = "parquet")]
+mod parquet;
 mod progress;
 mod row;
+mod table;
 mod writer;
 
 pub use files::{check_output_location, plot_path, refuse_existing_outputs, WriteMode};
 pub use lock::{lock_path, OutputLock};
 pub use row::{header, Backend, DesignResult, Flag, RESULT_COLUMNS};
+pub use table::{column_kind, ColumnKind, Format, Table, MANIFEST_KEY};
+pub(crate) use table::publish;
 pub use writer::{DatasetWriter, RunIdentity, ABORT_AFTER_CHUNKS_VAR};
+#[cfg(feature = "parquet")]
+pub use self::parquet::{read_manifest, ROW_GROUP_ROWS};

@@ -167,7 +167,7 @@ impl DesignResult {
 
 /// A float in the shortest form that reads back to the same bits (`1e-7`, `137.1`, `inf`);
 /// NaN is written as an empty cell.
-fn number(x: f64) -> String {
+pub(super) fn number(x: f64) -> String {
     if x.is_nan() {
         String::new()
     } else {

@@ -9,7 +9,7 @@ use super::lock::OutputLock;
 use super::progress::{continue_partial, start_partial, write_progress, ChunkRecord, Progress};
 use super::row::{csv_bytes, header, DesignResult};
 use crate::sweep::designs::{setting_error, DesignSet, Designs, Shard};
-use crate::sweep::manifest::{io, manifest_path, partial_path, progress_path, rename_into_place, Counts, Manifest};
+use crate::sweep::manifest::{io, manifest_path, partial_path, progress_path, Counts, Manifest};
 use crate::sweep::spec::SweepSpec;
 use crate::sweep::SweepError;
 
@@ -223,8 +223,8 @@ impl<'d> DatasetWriter<'d> {
     }
 
     /// Publishes the complete dataset: writes `OUT.manifest.json` (with this writer's shard,
-    /// counts and every backend its rows name filled in), renames `OUT.partial` to `OUT` and
-    /// removes the sidecar. Refused while designs of the shard are missing. Returns the
+    /// counts and every backend its rows name filled in), renames `OUT.partial` to `OUT` (or for
+    /// a `.parquet` output converts it, [`super::Format`]) and removes the sidecar. Refused while designs of the shard are missing. Returns the
     /// manifest written.
     pub fn finish(self, mut manifest: Manifest) -> Result<Manifest, SweepError> {
         let shard = self.progress.shard;
@@ -254,7 +254,7 @@ impl<'d> DatasetWriter<'d> {
         manifest.add_backends(backends);
         manifest.write(&manifest_path(&self.out))?;
         drop(self.file);
-        rename_into_place(&self.partial, &self.out)?;
+        super::publish(&self.partial, &self.out, &manifest)?;
         let sidecar = progress_path(&self.out);
         std::fs::remove_file(&sidecar).map_err(io(&sidecar, "remove the progress sidecar"))?;
         Ok(manifest)

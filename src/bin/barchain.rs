@@ -18,6 +18,8 @@ mod slurm;
 mod outputs;
 #[path = "../cli/sweep.rs"]
 mod sweep;
+#[path = "../cli/plot.rs"]
+mod plot;
 
 const CASE_HELP: &str = "\
 CASE FILE (TOML; chord fractions from the leading edge, SI units):
@@ -85,6 +87,8 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Re-plot a sweep dataset (CSV or Parquet): flutter speed by unstable mode, or coloured by speed.
+    Plot(plot::PlotArgs),
     /// Validate a case file (and overrides) without analysing it.
     #[command(after_help = CASE_HELP)]
     Check {
@@ -284,6 +288,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let plot = barchain::sweep::write_summary_plot(&out, &report.manifest.spec)?;
             println!("{report}; plot {}", plot.display());
         }
+        Command::Plot(args) => plot::run(args)?,
         Command::Check { case } => {
             let path = case.case.clone();
             let case = case.load()?;

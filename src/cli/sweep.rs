@@ -16,6 +16,9 @@ pub(super) struct SweepArgs {
     /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg (OUT.plot.svg if OUT ends in .svg), the lock to OUT.lock. Default: SPEC stem + .csv.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Dataset format: csv or parquet (typed columns, manifest in the metadata). Default: from --out's extension (.parquet, else CSV); the default --out gets this extension.
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
     /// Evaluate the designs i with i % N == I only (default from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT).
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
@@ -48,6 +51,12 @@ pub(super) struct SweepArgs {
 }
 
 #[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
+enum FormatArg {
+    Csv,
+    Parquet,
+}
+
+#[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
 pub(super) enum BackendArg {
     Auto,
     Gpu,
@@ -61,9 +70,13 @@ pub(super) fn sweep_command(args: SweepArgs) -> Result<(), Error> {
     use barchain::sweep::{self, Designs, RunOptions, Shard, SweepSpec, WriteMode};
     let started = std::time::Instant::now();
     let spec = SweepSpec::load(&args.spec)?;
+    let format = args.format.map(|f| if f == FormatArg::Parquet { sweep::Format::Parquet } else { sweep::Format::Csv });
     let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
+        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension(format.unwrap_or(sweep::Format::Csv).extension())
     });
+    if let Some(f) = format.filter(|&f| f != sweep::Format::of_output(&out)) {
+        return Err(Error::Usage(format!("--format {} with --out {}: a name ending in .parquet is Parquet, any other CSV; give --out a .{} name or drop --format", f.extension(), out.display(), f.extension())));
+    }
     barchain::gradient::Parameter::parse_names(spec.gradients(), &Case::load(spec.case_path())?)?;
     if let Some(tasks) = args.slurm {
         let case = Case::load(spec.case_path())?;

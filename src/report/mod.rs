@@ -1,6 +1,9 @@
 //! Reports: human tables and the JSON objects of the CLI contract.
 
+pub mod dataset;
 pub mod plot;
+pub mod scatter;
+pub mod style;
 
 use crate::structure::ModeInfo;
 use serde::Serialize;

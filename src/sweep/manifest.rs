@@ -74,6 +74,10 @@ pub struct Manifest {
     /// the evaluation), `core_designs` (designs analysed by the stability core).
     #[serde(default)]
     pub throughput: BTreeMap<String, f64>,
+    /// The case value of every swept field (what `scale = true` factors multiply), so that a
+    /// plot can show factor axes; empty in manifests written before it was recorded.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub base_values: BTreeMap<String, f64>,
 }
 
 impl Manifest {
@@ -96,6 +100,7 @@ impl Manifest {
             counts: Counts::default(),
             timings_s: BTreeMap::new(),
             throughput: BTreeMap::new(),
+            base_values: BTreeMap::new(),
         })
     }
 

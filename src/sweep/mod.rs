@@ -26,7 +26,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, WriteMode};
+pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, Format, RunIdentity, WriteMode};
 pub use designs::{BaseValues, DesignSet, Designs, Shard};
 pub use manifest::{Counts, Manifest};
 pub use merge::{merge, MergeOptions, MergeReport};

@@ -10,6 +10,7 @@ use super::dataset::{plot_path, Table};
 use super::designs::grid_position;
 use super::spec::{Sampling, SweepSpec};
 use super::SweepError;
+use crate::report::style::{tick, viridis};
 
 /// Most rows a summary plot draws: past it every k-th row is drawn (and the caption says so),
 /// which keeps the figure legible and its memory bounded whatever the design count.
@@ -161,7 +162,8 @@ fn heat_map(svg: &Path, spec: &SweepSpec, points: &Points, counts: [usize; 2]) -
         .draw()?;
     chart.draw_series(cells)?;
     let mut scale = ChartBuilder::on(&bar)
-        .margin_top(40)
+        .caption("flutter speed [m/s]", ("sans-serif", 13))
+        .margin_top(22)
         .margin_bottom(62)
         .margin_right(10)
         .y_label_area_size(60)
@@ -171,6 +173,8 @@ fn heat_map(svg: &Path, spec: &SweepSpec, points: &Points, counts: [usize; 2]) -
         .disable_mesh()
         .disable_x_axis()
         .y_labels(8)
+        .label_style(("sans-serif", 13))
+        .y_label_formatter(&|v: &f64| tick(*v))
         .draw()?;
     const STEPS: usize = 64;
     let step = (hi - lo) / STEPS as f64;
@@ -248,36 +252,4 @@ fn grid_tick(x: f64, values: &[f64]) -> String {
         Some(&v) if (x - k).abs() < 1e-6 && k >= 0.0 && v.is_finite() => tick(v),
         _ => String::new(),
     }
-}
-
-/// A short tick label: four significant figures, exponent form for very large or small values.
-fn tick(v: f64) -> String {
-    if v != 0.0 && !(1e-3..1e5).contains(&v.abs()) {
-        format!("{v:.3e}")
-    } else {
-        let text = format!("{v:.4}");
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
-
-/// The viridis colour map at `t ∈ [0, 1]` (five-stop linear interpolation).
-fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let position = t * (STOPS.len() - 1) as f64;
-    let k = (position.floor() as usize).min(STOPS.len() - 2);
-    let f = position - k as f64;
-    let mix = |a: f64, b: f64| (a + f * (b - a)).round() as u8;
-    let (a, b) = (STOPS[k], STOPS[k + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }

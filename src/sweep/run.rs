@@ -98,6 +98,8 @@ pub fn run_spec(
         }
     };
     let mut manifest = Manifest::new(spec, backend.name(), backend.adapter())?;
+    let fields = spec.axes().iter().flat_map(|axis| &axis.fields);
+    manifest.base_values = fields.filter_map(|f| base.get(f).map(|v| (f.clone(), v))).collect();
     manifest.timings_s.insert("evaluate".into(), summary.elapsed_s);
     manifest.timings_s.insert("write".into(), summary.write_s);
     for (phase, seconds) in evaluator.times.seconds() {

@@ -35,7 +35,7 @@ mod writer;
 pub use files::{check_output_location, plot_path, refuse_existing_outputs, WriteMode};
 pub use lock::{lock_path, OutputLock};
 pub use row::{header, Backend, DesignResult, Flag, RESULT_COLUMNS};
-pub use table::{column_kind, ColumnKind, Format, Table, MANIFEST_KEY};
+pub use table::{column_kind, dataset_manifest, ColumnKind, Format, Table, MANIFEST_KEY};
 pub(crate) use table::publish;
 pub use writer::{DatasetWriter, RunIdentity, ABORT_AFTER_CHUNKS_VAR};
 #[cfg(feature = "parquet")]

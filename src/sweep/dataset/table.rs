@@ -131,6 +131,26 @@ pub(crate) fn no_parquet(path: &Path) -> SweepError {
     }
 }
 
+/// The manifest of the dataset `path`: `PATH.manifest.json`, else (a Parquet dataset without
+/// one beside it) the one in its metadata.
+pub fn dataset_manifest(path: &Path) -> Result<Manifest, SweepError> {
+    let beside = crate::sweep::manifest::manifest_path(path);
+    if beside.exists() || Format::of_file(path)? == Format::Csv {
+        return Manifest::read(&beside);
+    }
+    parquet_manifest(path)
+}
+
+#[cfg(feature = "parquet")]
+fn parquet_manifest(path: &Path) -> Result<Manifest, SweepError> {
+    super::parquet::read_manifest(path)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn parquet_manifest(path: &Path) -> Result<Manifest, SweepError> {
+    Err(no_parquet(path))
+}
+
 /// Where a Parquet dataset is assembled before its rename into place: `OUT.tmp`.
 pub(crate) fn assembly_path(out: &Path) -> std::path::PathBuf {
     with_suffix(out, ".tmp")

@@ -221,10 +221,11 @@ fn flutter_command(args: FlutterArgs) -> Result<(), Error> {
         let text = report::locus_csv(&result.locus).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         std::fs::write(path, text).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
     }
-    if let Some(path) = &args.plot {
-        report::plot::root_locus(path, &case.name, &result).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
-    }
     let names = (format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase());
+    if let Some(path) = &args.plot {
+        let title = format!("{} — {}, {} flow, {} method", case.name, names.0, names.1, names.2);
+        report::plot::root_locus(path, &title, &result).map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
+    }
     if args.json {
         let names = [names.0.clone(), names.1.clone(), names.2.clone()];
         let rep = barchain::study::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source, gradient.as_ref())?;

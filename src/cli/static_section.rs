@@ -223,8 +223,9 @@ pub(super) fn section_command(args: SectionArgs) -> Result<(), Error> {
     let speeds = flutter_speeds(args.speeds.as_deref(), &case, &model)?;
     let result = analyse(&model, method, &speeds)?;
     barchain::study::check_finite_result(&modes.info, &result)?;
-    write_locus_and_plot(&args.locus, &args.plot, &format!("{} — typical section at {:.0} % span", case.name, 100.0 * args.at), &result)?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
+    let title = format!("{} — typical section at {:.0} % span — {}, {} flow, {} method", case.name, 100.0 * args.at, names[0], names[1], names[2]);
+    write_locus_and_plot(&args.locus, &args.plot, &title, &result)?;
     if args.json {
         let mut value = flutter_report_json(&case, &names, &modes.info, &result, &scaling.source, None)?;
         value["section"] = serde_json::to_value(&tuned).map_err(|e| Error::Output(e.to_string()))?;
@@ -277,9 +278,9 @@ pub(super) fn quasi_linear_command(args: &FlutterArgs, case: &Case, wing: &Wing,
     let options = QuasiLinearOptions { alpha_rad: alpha_deg.to_radians(), include_bodies: !args.exclude_bodies, ..Default::default() };
     let ql = QuasiLinear::new(wing, options)?;
     let result = quasi_linear_flutter(&ql, method, speeds)?;
-    let title = format!("{} — quasi-linear, α = {alpha_deg}° (with the wind-off frequencies)", case.name);
-    write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let names = [format!("{:?}", args.aero).to_lowercase(), format!("{:?}", args.flow).to_lowercase(), format!("{method:?}").to_lowercase()];
+    let title = format!("{} — quasi-linear, α = {alpha_deg}° — {}, {} flow, {} method (with the wind-off frequencies)", case.name, names[0], names[1], names[2]);
+    write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let stability = &result.stability;
     barchain::study::check_finite_result(&wing.modes.info, stability)?;
     if args.json {

@@ -1,6 +1,8 @@
 //! Root-locus figure (as the paper's Figures 4–11): real part and frequency against speed, one
-//! colour per mode, flutter crossings and divergence marked. SVG or PNG by file extension.
+//! colour per mode, flutter crossings and divergence marked and in the legend. SVG or PNG by
+//! file extension, drawn at full resolution ([`write_figure`]).
 
+use super::style::{write_figure, Figure};
 use crate::flutter::{CrossingKind, Stability};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -36,69 +38,104 @@ pub fn ensure_font() -> Result<(), String> {
         .clone()
 }
 
-/// Draw the root locus of `result` to `path` (`.svg` or `.png`).
+/// Draw the root locus of `result` to `path` (`.svg` or `.png`) at full resolution
+/// ([`write_figure`]); `title` should name the case, the aero model, the flow and the method.
 pub fn root_locus(path: &Path, title: &str, result: &Stability) -> Result<(), String> {
     ensure_font()?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-    match ext.as_str() {
-        "svg" => draw(SVGBackend::new(path, (900, 800)).into_drawing_area(), title, result),
-        "png" => draw(BitMapBackend::new(path, (900, 800)).into_drawing_area(), title, result),
-        _ => Err(format!("unknown plot format `.{ext}`: use .svg or .png")),
-    }
+    write_figure(path, (900, 800), &RootLocus { title, result })
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, title: &str, result: &Stability) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(err)?;
-    let mut modes: Vec<&str> = Vec::new();
-    for p in &result.locus {
-        if !modes.contains(&p.mode.as_str()) {
-            modes.push(&p.mode);
+/// The root-locus figure: two panels (real part, frequency) with a legend of the modes and of
+/// the flutter onset, offset and divergence lines.
+struct RootLocus<'a> {
+    title: &'a str,
+    result: &'a Stability,
+}
+
+impl Figure for RootLocus<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>, k: u32) -> Result<(), String> {
+        let (title, result) = (self.title, self.result);
+        let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let px = |v: u32| (v * k) as i32;
+        root.fill(&WHITE).map_err(err)?;
+        let mut modes: Vec<&str> = Vec::new();
+        for p in &result.locus {
+            if !modes.contains(&p.mode.as_str()) {
+                modes.push(&p.mode);
+            }
         }
-    }
-    let speeds = || result.locus.iter().map(|p| p.speed_m_s);
-    let (u_min, u_max) = (speeds().fold(f64::INFINITY, f64::min), speeds().fold(f64::NEG_INFINITY, f64::max));
-    let reals = || result.locus.iter().map(|p| p.real);
-    let (r_min, r_max) = (reals().fold(0.0, f64::min), reals().fold(0.0, f64::max));
-    let f_max = result.locus.iter().map(|p| p.frequency_hz).fold(1.0, f64::max);
-    let (u_min, u_max) = if u_min < u_max { (u_min, u_max) } else { (0.0, 1.0) };
-    let pad = 0.05 * (r_max - r_min).max(1e-9);
-    let panels = root.titled(title, ("sans-serif", 22)).map_err(err)?.split_evenly((2, 1));
-    let colour = |i: usize| Palette99::pick(i).to_rgba();
-    let marks: Vec<(f64, CrossingKind)> = result.crossings.iter().map(|c| (c.speed_m_s, c.kind)).collect();
-    for (panel, real_part) in panels.iter().zip([true, false]) {
-        let (y_lo, y_hi) = if real_part { (r_min - pad, r_max + pad) } else { (0.0, 1.05 * f_max) };
-        let mut chart = ChartBuilder::on(panel)
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(64)
-            .build_cartesian_2d(u_min..u_max, y_lo..y_hi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("speed U [m/s]")
-            .y_desc(if real_part { "Re s [1/s]" } else { "frequency [Hz]" })
-            .draw()
-            .map_err(err)?;
-        for (i, mode) in modes.iter().enumerate() {
-            let pts = result.locus.iter().filter(|p| p.mode == *mode).map(|p| (p.speed_m_s, if real_part { p.real } else { p.frequency_hz }));
+        let speeds = || result.locus.iter().map(|p| p.speed_m_s);
+        let (u_min, u_max) = (speeds().fold(f64::INFINITY, f64::min), speeds().fold(f64::NEG_INFINITY, f64::max));
+        let reals = || result.locus.iter().map(|p| p.real);
+        let (r_min, r_max) = (reals().fold(0.0, f64::min), reals().fold(0.0, f64::max));
+        let f_max = result.locus.iter().map(|p| p.frequency_hz).fold(1.0, f64::max);
+        let (u_min, u_max) = if u_min < u_max { (u_min, u_max) } else { (0.0, 1.0) };
+        let pad = 0.05 * (r_max - r_min).max(1e-9);
+        let font = |size: u32| ("sans-serif", size * k);
+        let panels = root.titled(title, font(20)).map_err(err)?.split_evenly((2, 1));
+        let colour = |i: usize| Palette99::pick(i).to_rgba();
+        let lines = [
+            (CrossingKind::Onset, "flutter onset", RED.stroke_width(k)),
+            (CrossingKind::Offset, "flutter offset", BLUE.stroke_width(k)),
+        ];
+        for (panel, real_part) in panels.iter().zip([true, false]) {
+            let (y_lo, y_hi) = if real_part { (r_min - pad, r_max + pad) } else { (0.0, 1.05 * f_max) };
+            let mut chart = ChartBuilder::on(panel)
+                .margin(px(12))
+                .x_label_area_size(px(40))
+                .y_label_area_size(px(64))
+                .build_cartesian_2d(u_min..u_max, y_lo..y_hi)
+                .map_err(err)?;
             chart
-                .draw_series(LineSeries::new(pts, colour(i).stroke_width(2)))
-                .map_err(err)?
-                .label(mode.to_string())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour(i).stroke_width(2)));
+                .configure_mesh()
+                .x_desc("speed U [m/s]")
+                .y_desc(if real_part { "Re s [1/s]" } else { "frequency [Hz]" })
+                .label_style(font(13))
+                .axis_desc_style(font(15))
+                .bold_line_style(BLACK.mix(0.15).stroke_width(k))
+                .light_line_style(BLACK.mix(0.05).stroke_width(k))
+                .axis_style(BLACK.stroke_width(k))
+                .draw()
+                .map_err(err)?;
+            for (i, mode) in modes.iter().enumerate() {
+                let pts = result.locus.iter().filter(|p| p.mode == *mode).map(|p| (p.speed_m_s, if real_part { p.real } else { p.frequency_hz }));
+                chart
+                    .draw_series(LineSeries::new(pts, colour(i).stroke_width(2 * k)))
+                    .map_err(err)?
+                    .label(mode.to_string())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + px(18), y)], colour(i).stroke_width(2 * k)));
+            }
+            let vertical = |u: f64, style: ShapeStyle| PathElement::new(vec![(u, y_lo), (u, y_hi)], style);
+            for (kind, name, style) in lines {
+                let at: Vec<f64> = result.crossings.iter().filter(|c| c.kind == kind).map(|c| c.speed_m_s).collect();
+                if !at.is_empty() {
+                    chart
+                        .draw_series(at.iter().map(|&u| vertical(u, style)))
+                        .map_err(err)?
+                        .label(name)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + px(18), y)], style));
+                }
+            }
+            if let Some(u) = result.divergence_m_s.filter(|u| *u <= u_max) {
+                let style = BLACK.stroke_width(2 * k);
+                chart
+                    .draw_series(std::iter::once(vertical(u, style)))
+                    .map_err(err)?
+                    .label("divergence")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + px(18), y)], style));
+            }
+            if real_part {
+                chart.draw_series(std::iter::once(PathElement::new(vec![(u_min, 0.0), (u_max, 0.0)], BLACK.mix(0.4).stroke_width(k)))).map_err(err)?;
+            }
+            chart
+                .configure_series_labels()
+                .label_font(font(13))
+                .legend_area_size(px(24))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK.stroke_width(k))
+                .draw()
+                .map_err(err)?;
         }
-        for &(u, kind) in &marks {
-            let style = if kind == CrossingKind::Onset { RED.stroke_width(1) } else { BLUE.stroke_width(1) };
-            chart.draw_series(std::iter::once(PathElement::new(vec![(u, y_lo), (u, y_hi)], style))).map_err(err)?;
-        }
-        if let Some(u) = result.divergence_m_s.filter(|u| *u <= u_max) {
-            chart.draw_series(std::iter::once(PathElement::new(vec![(u, y_lo), (u, y_hi)], BLACK.stroke_width(2)))).map_err(err)?;
-        }
-        if real_part {
-            chart.draw_series(std::iter::once(PathElement::new(vec![(u_min, 0.0), (u_max, 0.0)], BLACK.mix(0.4)))).map_err(err)?;
-        }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
+        root.present().map_err(err)
     }
-    root.present().map_err(err)
 }

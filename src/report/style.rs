@@ -1,6 +1,7 @@
 //! What the figures share: colour maps, tick labels, and the choice of SVG or PNG by extension.
 
-use plotters::style::RGBColor;
+use plotters::coord::Shift;
+use plotters::prelude::*;
 
 /// Ten distinguishable colours (matplotlib's `tab10`), for categories such as unstable modes.
 pub const CATEGORY_COLOURS: [RGBColor; 10] = [
@@ -70,5 +71,39 @@ pub fn range_of(values: impl IntoIterator<Item = f64>, fallback: (f64, f64)) -> 
         (true, true) => (lo, hi),
         (true, false) => (lo - 0.5 * lo.abs().max(1.0), lo + 0.5 * lo.abs().max(1.0)),
         _ => fallback,
+    }
+}
+
+/// A figure that draws itself on any plotters backend, its sizes multiplied by `scale`.
+pub trait Figure {
+    /// Draws on `root`; every length (fonts, margins, strokes) is multiplied by `scale`.
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>, scale: u32) -> Result<(), String>;
+}
+
+/// Backend pixels per figure pixel of an SVG: plotters rounds coordinates to whole backend
+/// pixels, so a slowly varying curve drawn at 1× is visibly stepped; at 4× the steps are a
+/// quarter pixel, and the file keeps its nominal size (the viewBox carries the finer grid).
+pub const SVG_SCALE: u32 = 4;
+/// Backend pixels per figure pixel of a PNG (a PNG at twice the nominal size).
+pub const PNG_SCALE: u32 = 2;
+
+/// Writes `figure` of nominal `size` to `path`, SVG or PNG by extension, at full resolution.
+pub fn write_figure(path: &std::path::Path, size: (u32, u32), figure: &impl Figure) -> Result<(), String> {
+    match figure_format(path)? {
+        "svg" => {
+            let fine = (size.0 * SVG_SCALE, size.1 * SVG_SCALE);
+            let mut text = String::new();
+            figure.draw(SVGBackend::with_string(&mut text, fine).into_drawing_area(), SVG_SCALE)?;
+            let nominal = text.replacen(
+                &format!("width=\"{}\" height=\"{}\"", fine.0, fine.1),
+                &format!("width=\"{}\" height=\"{}\"", size.0, size.1),
+                1,
+            );
+            std::fs::write(path, nominal).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+        }
+        _ => {
+            let fine = (size.0 * PNG_SCALE, size.1 * PNG_SCALE);
+            figure.draw(BitMapBackend::new(path, fine).into_drawing_area(), PNG_SCALE)
+        }
     }
 }

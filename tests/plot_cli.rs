@@ -116,3 +116,30 @@ fn bad_plot_requests_are_refused_with_exit_2_naming_what_is_allowed() {
         assert!(String::from_utf8_lossy(&run.stderr).contains(needle), "{args:?}: {}", String::from_utf8_lossy(&run.stderr));
     }
 }
+
+#[test]
+fn the_root_locus_names_its_model_has_a_legend_for_the_lines_and_is_drawn_on_a_fine_grid() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/goland.toml");
+    let run = barchain(dir.path(), &["flutter", case.to_str().expect("path"), "--speeds", "1:300:1", "--plot", "locus.svg"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let path = dir.path().join("locus.svg");
+    let texts = svg_texts(&path);
+    assert!(texts.iter().any(|t| t == "Goland wing — sst, unsteady flow, pk method"), "{texts:?}");
+    for entry in ["1B", "1T", "flutter onset", "divergence"] {
+        assert_eq!(texts.iter().filter(|t| *t == entry).count(), 2, "{entry}: one legend entry per panel in {texts:?}");
+    }
+    // Whole backend pixels on a 4× grid: quarter-pixel steps at the figure's nominal size.
+    let text = std::fs::read_to_string(&path).expect("read");
+    let doc = roxmltree::Document::parse(&text).expect("svg");
+    let svg = doc.root_element();
+    assert_eq!((svg.attribute("width"), svg.attribute("height"), svg.attribute("viewBox")), (Some("900"), Some("800"), Some("0 0 3600 3200")));
+    // The curves use the finer grid: heights off the whole nominal pixels (multiples of 4).
+    let heights: Vec<i64> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("points").is_some_and(|p| p.split_whitespace().count() > 100))
+        .flat_map(|n| n.attribute("points").unwrap_or_default().split_whitespace().filter_map(|xy| xy.split(',').nth(1)?.parse().ok()).collect::<Vec<i64>>())
+        .collect();
+    let off_grid = heights.iter().filter(|y| *y % 4 != 0).count();
+    assert!(heights.len() > 1000 && off_grid > heights.len() / 2, "{off_grid} of {} heights between nominal pixels", heights.len());
+}

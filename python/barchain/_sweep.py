@@ -79,7 +79,9 @@ def sweep(
     ``pip install ./python`` screens on the CPU), ``gpu``, ``cpu``. out: without it the dataset is
     returned as a DataFrame (its manifest in ``df.attrs["manifest"]``); with it the dataset, its
     manifest (``OUT.manifest.json``) and sidecars are written there (never over an existing
-    dataset unless ``force``; ``resume`` continues an interrupted run) and ``out`` is returned.
+    dataset unless ``force``; ``resume`` continues an interrupted run) and ``out`` is returned;
+    an ``out`` ending in ``.parquet`` is written as Parquet (typed, nullable columns, the manifest
+    in the metadata under ``barchain.manifest``; ``pd.read_parquet(out)``), any other as CSV.
     progress: a tqdm bar when tqdm is installed (``True``), none (``False``), or a callable
     ``(done, total)``; an exception it raises stops the run and is raised again, as Ctrl-C's
     KeyboardInterrupt is (the chunk being evaluated is lost, chunks written stay written and

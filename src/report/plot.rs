@@ -2,7 +2,7 @@
 //! colour per mode, flutter crossings and divergence marked and in the legend. SVG or PNG by
 //! file extension, drawn at full resolution ([`write_figure`]).
 
-use super::style::{write_figure, Figure};
+use super::style::{line_legend, line_mesh, write_figure, Figure};
 use crate::flutter::{CrossingKind, Stability};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -86,17 +86,7 @@ impl Figure for RootLocus<'_> {
                 .y_label_area_size(px(64))
                 .build_cartesian_2d(u_min..u_max, y_lo..y_hi)
                 .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("speed U [m/s]")
-                .y_desc(if real_part { "Re s [1/s]" } else { "frequency [Hz]" })
-                .label_style(font(13))
-                .axis_desc_style(font(15))
-                .bold_line_style(BLACK.mix(0.15).stroke_width(k))
-                .light_line_style(BLACK.mix(0.05).stroke_width(k))
-                .axis_style(BLACK.stroke_width(k))
-                .draw()
-                .map_err(err)?;
+            line_mesh(&mut chart, "speed U [m/s]", if real_part { "Re s [1/s]" } else { "frequency [Hz]" }, k)?;
             for (i, mode) in modes.iter().enumerate() {
                 let pts = result.locus.iter().filter(|p| p.mode == *mode).map(|p| (p.speed_m_s, if real_part { p.real } else { p.frequency_hz }));
                 chart
@@ -127,14 +117,7 @@ impl Figure for RootLocus<'_> {
             if real_part {
                 chart.draw_series(std::iter::once(PathElement::new(vec![(u_min, 0.0), (u_max, 0.0)], BLACK.mix(0.4).stroke_width(k)))).map_err(err)?;
             }
-            chart
-                .configure_series_labels()
-                .label_font(font(13))
-                .legend_area_size(px(24))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK.stroke_width(k))
-                .draw()
-                .map_err(err)?;
+            line_legend(&mut chart, SeriesLabelPosition::MiddleRight, k)?;
         }
         root.present().map_err(err)
     }

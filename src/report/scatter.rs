@@ -11,7 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::dataset::PlotData;
-use super::style::{category_colour, figure_format, range_of, tick, viridis};
+use super::style::{category_colour, figure_format, range_of, speed_colour_bar, tick, viridis};
 use crate::Error;
 
 /// Above this many drawn points the default output is a PNG (an SVG would hold every point).
@@ -227,34 +227,5 @@ where
     chart.draw_series((0..data.values.len()).filter_map(|i| {
         data.speeds[i].map(|s| Circle::new(point(i), radius, viridis((s - lo) / (hi - lo)).mix(alpha.max(0.5)).filled()))
     }))?;
-    colour_bar(&bar, lo, hi)
-}
-
-/// A vertical viridis bar from `lo` to `hi` m/s, titled with the quantity and its unit.
-fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, lo: f64, hi: f64) -> Drawn
-where
-    DB::ErrorType: 'static,
-{
-    let mut scale = ChartBuilder::on(area)
-        .caption("flutter speed [m/s]", ("sans-serif", 15))
-        .margin_top(14)
-        .margin_bottom(62)
-        .margin_right(8)
-        .y_label_area_size(64)
-        .build_cartesian_2d(0.0..1.0, lo..hi)?;
-    scale
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels(8)
-        .label_style(("sans-serif", 14))
-        .y_label_formatter(&|v: &f64| tick(*v))
-        .draw()?;
-    const STEPS: usize = 64;
-    let step = (hi - lo) / STEPS as f64;
-    scale.draw_series((0..STEPS).map(|k| {
-        let s = lo + k as f64 * step;
-        Rectangle::new([(0.0, s), (1.0, s + step)], viridis((k as f64 + 0.5) / STEPS as f64).filled())
-    }))?;
-    Ok(())
+    speed_colour_bar(&bar, lo, hi, 14)
 }

@@ -1,5 +1,6 @@
 //! What the figures share: colour maps, tick labels, and the choice of SVG or PNG by extension.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -106,4 +107,64 @@ pub fn write_figure(path: &std::path::Path, size: (u32, u32), figure: &impl Figu
             figure.draw(BitMapBackend::new(path, fine).into_drawing_area(), PNG_SCALE)
         }
     }
+}
+
+/// A chart of the line figures: f64 on both axes.
+pub type LineChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The mesh of a line figure drawn at `k` times its size: axis descriptions, labels, grid.
+pub fn line_mesh<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, x_desc: &str, y_desc: &str, k: u32) -> Result<(), String> {
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 13 * k))
+        .axis_desc_style(("sans-serif", 15 * k))
+        .bold_line_style(BLACK.mix(0.15).stroke_width(k))
+        .light_line_style(BLACK.mix(0.05).stroke_width(k))
+        .axis_style(BLACK.stroke_width(k))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// The legend of a line figure drawn at `k` times its size.
+pub fn line_legend<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, position: SeriesLabelPosition, k: u32) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(("sans-serif", 13 * k))
+        .legend_area_size((24 * k) as i32)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK.stroke_width(k))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// A vertical viridis bar from `lo` to `hi` m/s on `area`, titled with the quantity and unit.
+pub fn speed_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, lo: f64, hi: f64, font: u32) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let mut scale = ChartBuilder::on(area)
+        .caption("flutter speed [m/s]", ("sans-serif", font + 1))
+        .margin_top(14)
+        .margin_bottom(62)
+        .margin_right(8)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+    scale
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(8)
+        .label_style(("sans-serif", font))
+        .y_label_formatter(&|v: &f64| tick(*v))
+        .draw()?;
+    const STEPS: usize = 64;
+    let step = (hi - lo) / STEPS as f64;
+    scale.draw_series((0..STEPS).map(|k| {
+        let s = lo + k as f64 * step;
+        Rectangle::new([(0.0, s), (1.0, s + step)], viridis((k as f64 + 0.5) / STEPS as f64).filled())
+    }))?;
+    Ok(())
 }

@@ -10,7 +10,7 @@ use super::dataset::{plot_path, Table};
 use super::designs::grid_position;
 use super::spec::{Sampling, SweepSpec};
 use super::SweepError;
-use crate::report::style::{tick, viridis};
+use crate::report::style::{speed_colour_bar, tick, viridis};
 
 /// Most rows a summary plot draws: past it every k-th row is drawn (and the caption says so),
 /// which keeps the figure legible and its memory bounded whatever the design count.
@@ -161,30 +161,7 @@ fn heat_map(svg: &Path, spec: &SweepSpec, points: &Points, counts: [usize; 2]) -
         .y_label_formatter(&label_y)
         .draw()?;
     chart.draw_series(cells)?;
-    let mut scale = ChartBuilder::on(&bar)
-        .caption("flutter speed [m/s]", ("sans-serif", 13))
-        .margin_top(22)
-        .margin_bottom(62)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..hi)?;
-    scale
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels(8)
-        .label_style(("sans-serif", 13))
-        .y_label_formatter(&|v: &f64| tick(*v))
-        .draw()?;
-    const STEPS: usize = 64;
-    let step = (hi - lo) / STEPS as f64;
-    scale.draw_series((0..STEPS).map(|k| {
-        let s = lo + k as f64 * step;
-        Rectangle::new(
-            [(0.0, s), (1.0, s + step)],
-            viridis((k as f64 + 0.5) / STEPS as f64).filled(),
-        )
-    }))?;
+    speed_colour_bar(&bar, lo, hi, 13)?;
     root.present()?;
     Ok(())
 }

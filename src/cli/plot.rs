@@ -15,7 +15,7 @@ pub(super) struct PlotArgs {
     /// Colour the points by the unstable mode (with a legend), or by the flutter speed (two axes against each other, with a colour bar).
     #[arg(long, value_enum, default_value = "mode")]
     color: ColorArg,
-    /// Figure, .svg or .png. Default: DATASET's stem + .plot.svg, or .plot.png past 2 000 points.
+    /// Figure, .svg or .png. Default: DATASET's stem + .plot.svg (.speed.svg with --color speed), .png past 2 000 points.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
     /// Replace an existing figure (never the dataset).

@@ -33,7 +33,8 @@ pub struct PlotRequest {
     pub x: Option<String>,
     /// The colouring.
     pub colour: ColourBy,
-    /// The figure (`.svg` or `.png`); `None`: `DATASET.plot.svg`, or `.png` past [`PNG_PAST_POINTS`].
+    /// The figure (`.svg` or `.png`); `None`: the dataset's stem + `.plot.svg` (`.speed.svg` for
+    /// [`ColourBy::Speed`]), `.png` past [`PNG_PAST_POINTS`].
     pub out: Option<PathBuf>,
     /// Replace an existing figure.
     pub force: bool,
@@ -49,8 +50,9 @@ pub fn plot_dataset(dataset: &Path, request: &PlotRequest) -> Result<PathBuf, Er
     let out = match &request.out {
         Some(out) => out.clone(),
         None => {
-            let ext = if data.values.len() > PNG_PAST_POINTS { ".plot.png" } else { ".plot.svg" };
-            crate::sweep::manifest::with_suffix(&dataset.with_extension(""), ext)
+            let kind = if request.colour == ColourBy::Speed { ".speed" } else { ".plot" };
+            let ext = if data.values.len() > PNG_PAST_POINTS { ".png" } else { ".svg" };
+            crate::sweep::manifest::with_suffix(&dataset.with_extension(""), &format!("{kind}{ext}"))
         }
     };
     let format = figure_format(&out).map_err(Error::Usage)?;

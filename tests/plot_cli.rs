@@ -1,6 +1,8 @@
 //! `barchain plot` on CSV and Parquet datasets: a well-formed SVG (parsed as XML) or PNG, a
 //! legend entry with the right count for every unstable-mode label in the data, factor axes and
-//! units, a colour bar titled with its unit, and bad input refused with exit 2.
+//! units, a colour bar titled with its unit, and bad input refused with exit 2; the summary plot
+//! of a sweep or merge has the same legend; root-locus figures name their model, have legend
+//! entries for the onset and divergence lines and are drawn on a finer grid than their pixels.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -77,6 +79,13 @@ fn the_mode_plot_of_csv_and_parquet_datasets_has_a_legend_entry_per_mode_with_it
             assert!(texts.iter().any(|t| t == axis), "axis {axis} in {texts:?}");
         }
         assert!(texts.iter().any(|t| t.contains("SST, unsteady flow")), "{texts:?}");
+    }
+    // The summary plot a merge (or a sweep) draws is the same mode plot, as SVG.
+    let merged = barchain(dir.path(), &["merge", "d.csv", "--out", "m.csv"]);
+    assert!(merged.status.success(), "{}", String::from_utf8_lossy(&merged.stderr));
+    let summary = svg_texts(&dir.path().join("m.svg"));
+    for (label, count) in &counts {
+        assert!(summary.iter().any(|t| *t == format!("{label} ({count})")), "summary legend of {label} in {summary:?}");
     }
 }
 

@@ -78,15 +78,20 @@ pub struct PlotData {
 }
 
 impl PlotData {
-    /// Reads `dataset` (CSV or Parquet) and its manifest.
+    /// Reads `dataset` (CSV or Parquet) and its manifest, at most [`MAX_PLOTTED_POINTS`] rows.
     pub fn read(dataset: &Path) -> Result<PlotData, Error> {
+        PlotData::read_at_most(dataset, MAX_PLOTTED_POINTS)
+    }
+
+    /// [`PlotData::read`] drawing at most `max_points` rows (every k-th past it).
+    pub fn read_at_most(dataset: &Path, max_points: usize) -> Result<PlotData, Error> {
         if !dataset.is_file() {
             return Err(Error::Usage(format!("{}: no such dataset file", dataset.display())));
         }
         let manifest = crate::sweep::dataset::dataset_manifest(dataset)?;
         let axes: Vec<PlotAxis> = manifest.spec.axes().iter().map(|axis| plot_axis(axis, &manifest)).collect();
         let total = Table::open(dataset)?.rows.count();
-        let stride = total.div_ceil(MAX_PLOTTED_POINTS).max(1);
+        let stride = total.div_ceil(max_points.max(1)).max(1);
         let table = Table::open(dataset)?;
         let columns = axes.iter().map(|a| table.column(dataset, &a.fields[0])).collect::<Result<Vec<_>, _>>()?;
         let speed = table.column(dataset, "flutter_speed_m_s")?;

@@ -72,17 +72,31 @@ pub fn plot_dataset(dataset: &Path, request: &PlotRequest) -> Result<PathBuf, Er
             (vec![x], Some(y))
         }
     };
+    render(&out, format, &data, &panels, second)?;
+    Ok(out)
+}
+
+/// The panels of the sweep's summary plot ([`crate::sweep::write_summary_plot`], for all but a
+/// two-axis grid): flutter speed by unstable mode against every axis, as an SVG, drawing at
+/// most `max_points` rows.
+pub fn summary_panels(dataset: &Path, svg: &Path, max_points: usize) -> Result<(), Error> {
+    let data = PlotData::read_at_most(dataset, max_points)?;
+    let panels: Vec<usize> = (0..data.axes.len()).collect();
+    render(svg, "svg", &data, &panels, None)
+}
+
+/// Draws `panels` of `data` (or the speed map against axis `second`) to `out` as `format`.
+fn render(out: &Path, format: &str, data: &PlotData, panels: &[usize], second: Option<usize>) -> Result<(), Error> {
     let size = match second {
         Some(_) => (1000, 760),
         None => (1000, 60 + 340 * panels.len() as u32),
     };
     super::plot::ensure_font().map_err(Error::Output)?;
     let drawn = match format {
-        "png" => draw(BitMapBackend::new(&out, size).into_drawing_area(), &data, &panels, second),
-        _ => draw(SVGBackend::new(&out, size).into_drawing_area(), &data, &panels, second),
+        "png" => draw(BitMapBackend::new(out, size).into_drawing_area(), data, panels, second),
+        _ => draw(SVGBackend::new(out, size).into_drawing_area(), data, panels, second),
     };
-    drawn.map_err(|e| Error::Output(format!("{}: cannot draw the plot: {e}", out.display())))?;
-    Ok(out)
+    drawn.map_err(|e| Error::Output(format!("{}: cannot draw the plot: {e}", out.display())))
 }
 
 fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, data: &PlotData, panels: &[usize], second: Option<usize>) -> Drawn

@@ -1,5 +1,6 @@
 //! The summary plot of a sweep dataset (CSV or Parquet; SVG): a heat map of the flutter speed over a two-axis
-//! grid, otherwise the flutter speed against each axis, one panel per axis.
+//! grid, otherwise the flutter speed against each axis, one panel per axis, coloured by unstable
+//! mode ([`crate::report::scatter::summary_panels`]).
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
@@ -93,20 +94,17 @@ pub fn write_summary_plot(dataset: &Path, spec: &SweepSpec) -> Result<PathBuf, S
         path: svg.clone(),
         message,
     })?;
-    let points = Points::read(dataset, spec)?;
-    let drawn = match (spec.sampling(), spec.axes()) {
-        (Sampling::Grid, [first, second]) => heat_map(
-            &svg,
-            spec,
-            &points,
-            [
-                first.grid_count().unwrap_or(1),
-                second.grid_count().unwrap_or(1),
-            ],
-        ),
-        _ => panels(&svg, spec, &points),
+    let (Sampling::Grid, [first, second]) = (spec.sampling(), spec.axes()) else {
+        // Everything but a two-axis grid: flutter speed by unstable mode against each axis.
+        crate::report::scatter::summary_panels(dataset, &svg, MAX_PLOTTED_ROWS).map_err(|e| match e {
+            crate::Error::Sweep(e) => e,
+            other => SweepError::Plot { path: svg.clone(), message: other.to_string() },
+        })?;
+        return Ok(svg);
     };
-    drawn.map_err(|e| SweepError::Plot {
+    let points = Points::read(dataset, spec)?;
+    let counts = [first.grid_count().unwrap_or(1), second.grid_count().unwrap_or(1)];
+    heat_map(&svg, spec, &points, counts).map_err(|e| SweepError::Plot {
         path: svg.clone(),
         message: e.to_string(),
     })?;
@@ -162,62 +160,6 @@ fn heat_map(svg: &Path, spec: &SweepSpec, points: &Points, counts: [usize; 2]) -
         .draw()?;
     chart.draw_series(cells)?;
     speed_colour_bar(&bar, lo, hi, 13)?;
-    root.present()?;
-    Ok(())
-}
-
-/// Flutter speed against each axis, one panel per axis; log axes on a log scale.
-fn panels(svg: &Path, spec: &SweepSpec, points: &Points) -> Drawn {
-    let axes = spec.axes();
-    let (lo, hi) = points.speed_range(spec);
-    let fluttering = points.rows.iter().filter(|r| r.2.is_some()).count();
-    let root = SVGBackend::new(svg, (900, 320 * axes.len() as u32)).into_drawing_area();
-    root.fill(&WHITE)?;
-    for (d, (area, axis)) in root
-        .split_evenly((axes.len(), 1))
-        .iter()
-        .zip(axes)
-        .enumerate()
-    {
-        let values = points.rows.iter().map(|r| r.1[d]);
-        let log = axis.is_log() && values.clone().all(|v| v > 0.0);
-        let to_plot = |v: f64| if log { v.ln() } else { v };
-        let (x_lo, x_hi) = values
-            .map(to_plot)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-        // An empty shard has no values at all: any range will do for its empty panel.
-        let (x_lo, x_hi) = match (x_lo.is_finite(), x_hi > x_lo) {
-            (true, true) => (x_lo, x_hi),
-            (true, false) => (x_lo - 1.0, x_lo + 1.0),
-            _ => (0.0, 1.0),
-        };
-        let pad = 0.03 * (x_hi - x_lo);
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "flutter speed against {} (flutter in {fluttering} of {})",
-                    axis.label(),
-                    points.described()
-                ),
-                ("sans-serif", 16),
-            )
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x_lo - pad..x_hi + pad, lo..hi)?;
-        let label_x = |x: &f64| tick(if log { x.exp() } else { *x });
-        chart
-            .configure_mesh()
-            .x_desc(axis.label())
-            .y_desc("flutter speed, m/s")
-            .x_label_formatter(&label_x)
-            .draw()?;
-        chart.draw_series(points.rows.iter().filter_map(|r| {
-            r.2.map(|s| Circle::new((to_plot(r.1[d]), s), 3, BLUE.filled()))
-        }))?;
-    }
     root.present()?;
     Ok(())
 }

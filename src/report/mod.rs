@@ -1,8 +1,11 @@
 //! Reports: human tables and the JSON objects of the CLI contract.
 
+pub mod dataset;
 pub mod plot;
 pub mod statics;
 pub mod sweep;
+pub mod scatter;
+pub mod style;
 
 use crate::structure::ModeInfo;
 use serde::Serialize;

@@ -1,12 +1,14 @@
-//! The summary plot of a sweep dataset (SVG): a heat map of the flutter speed over a two-axis
-//! grid, otherwise the flutter speed against each axis, one panel per axis.
+//! The summary plot of a sweep dataset (CSV or Parquet; SVG): a heat map of the flutter speed over a two-axis
+//! grid, otherwise the flutter speed against each axis, one panel per axis, coloured by unstable
+//! mode ([`crate::report::scatter::summary_panels`]).
 
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use crate::sweep::dataset::plot_path;
+use crate::report::style::{speed_colour_bar, tick, viridis};
+use crate::sweep::dataset::{plot_path, Table};
 use crate::sweep::designs::grid_position;
 use crate::sweep::spec::{Sampling, SweepSpec};
 use crate::sweep::SweepError;
@@ -31,20 +33,10 @@ impl Points {
             path: dataset.to_path_buf(),
             message,
         };
-        let open = || csv::Reader::from_path(dataset).map_err(|e| fail(format!("cannot open: {e}")));
-        let total = open()?.records().count();
+        let total = Table::open(dataset)?.rows.count();
         let stride = total.div_ceil(MAX_PLOTTED_ROWS).max(1);
-        let mut reader = open()?;
-        let headers = reader
-            .headers()
-            .map_err(|e| fail(format!("unreadable header: {e}")))?
-            .clone();
-        let column = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| fail(format!("has no column {name:?}")))
-        };
+        let table = Table::open(dataset)?;
+        let column = |name: &str| table.column(dataset, name);
         let design_column = column("design")?;
         let speed_column = column("flutter_speed_m_s")?;
         let axis_columns = spec
@@ -53,9 +45,9 @@ impl Points {
             .map(|axis| column(axis.fields.first().map_or("", String::as_str)))
             .collect::<Result<Vec<_>, _>>()?;
         let mut rows = Vec::new();
-        for (line, record) in reader.records().enumerate().step_by(stride) {
-            let record = record.map_err(|e| fail(format!("unreadable row {}: {e}", line + 1)))?;
-            let cell = |k: usize| record.get(k).unwrap_or_default();
+        for (line, record) in table.rows.enumerate().step_by(stride) {
+            let record = record?;
+            let cell = |k: usize| record.get(k).map_or("", String::as_str);
             let bad = |k: usize| fail(format!("row {}: {:?} is not a number", line + 1, cell(k)));
             let design = cell(design_column)
                 .parse::<usize>()
@@ -102,20 +94,17 @@ pub fn write_summary_plot(dataset: &Path, spec: &SweepSpec) -> Result<PathBuf, S
         path: svg.clone(),
         message,
     })?;
-    let points = Points::read(dataset, spec)?;
-    let drawn = match (spec.sampling(), spec.axes()) {
-        (Sampling::Grid, [first, second]) => heat_map(
-            &svg,
-            spec,
-            &points,
-            [
-                first.grid_count().unwrap_or(1),
-                second.grid_count().unwrap_or(1),
-            ],
-        ),
-        _ => panels(&svg, spec, &points),
+    let (Sampling::Grid, [first, second]) = (spec.sampling(), spec.axes()) else {
+        // Everything but a two-axis grid: flutter speed by unstable mode against each axis.
+        crate::report::scatter::summary_panels(dataset, &svg, MAX_PLOTTED_ROWS).map_err(|e| match e {
+            SweepError::Analysis(other) => SweepError::Plot { path: svg.clone(), message: other.to_string() },
+            e => e,
+        })?;
+        return Ok(svg);
     };
-    drawn.map_err(|e| SweepError::Plot {
+    let points = Points::read(dataset, spec)?;
+    let counts = [first.grid_count().unwrap_or(1), second.grid_count().unwrap_or(1)];
+    heat_map(&svg, spec, &points, counts).map_err(|e| SweepError::Plot {
         path: svg.clone(),
         message: e.to_string(),
     })?;
@@ -170,83 +159,7 @@ fn heat_map(svg: &Path, spec: &SweepSpec, points: &Points, counts: [usize; 2]) -
         .y_label_formatter(&label_y)
         .draw()?;
     chart.draw_series(cells)?;
-    let mut scale = ChartBuilder::on(&bar)
-        .margin_top(40)
-        .margin_bottom(62)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..hi)?;
-    scale
-        .configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels(8)
-        .draw()?;
-    const STEPS: usize = 64;
-    let step = (hi - lo) / STEPS as f64;
-    scale.draw_series((0..STEPS).map(|k| {
-        let s = lo + k as f64 * step;
-        Rectangle::new(
-            [(0.0, s), (1.0, s + step)],
-            viridis((k as f64 + 0.5) / STEPS as f64).filled(),
-        )
-    }))?;
-    root.present()?;
-    Ok(())
-}
-
-/// Flutter speed against each axis, one panel per axis; log axes on a log scale.
-fn panels(svg: &Path, spec: &SweepSpec, points: &Points) -> Drawn {
-    let axes = spec.axes();
-    let (lo, hi) = points.speed_range(spec);
-    let fluttering = points.rows.iter().filter(|r| r.2.is_some()).count();
-    let root = SVGBackend::new(svg, (900, 320 * axes.len() as u32)).into_drawing_area();
-    root.fill(&WHITE)?;
-    for (d, (area, axis)) in root
-        .split_evenly((axes.len(), 1))
-        .iter()
-        .zip(axes)
-        .enumerate()
-    {
-        let values = points.rows.iter().map(|r| r.1[d]);
-        let log = axis.is_log() && values.clone().all(|v| v > 0.0);
-        let to_plot = |v: f64| if log { v.ln() } else { v };
-        let (x_lo, x_hi) = values
-            .map(to_plot)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-        // An empty shard has no values at all: any range will do for its empty panel.
-        let (x_lo, x_hi) = match (x_lo.is_finite(), x_hi > x_lo) {
-            (true, true) => (x_lo, x_hi),
-            (true, false) => (x_lo - 1.0, x_lo + 1.0),
-            _ => (0.0, 1.0),
-        };
-        let pad = 0.03 * (x_hi - x_lo);
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "flutter speed against {} (flutter in {fluttering} of {})",
-                    axis.label(),
-                    points.described()
-                ),
-                ("sans-serif", 16),
-            )
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x_lo - pad..x_hi + pad, lo..hi)?;
-        let label_x = |x: &f64| tick(if log { x.exp() } else { *x });
-        chart
-            .configure_mesh()
-            .x_desc(axis.label())
-            .y_desc("flutter speed, m/s")
-            .x_label_formatter(&label_x)
-            .draw()?;
-        chart.draw_series(points.rows.iter().filter_map(|r| {
-            r.2.map(|s| Circle::new((to_plot(r.1[d]), s), 3, BLUE.filled()))
-        }))?;
-    }
+    speed_colour_bar(&bar, lo, hi, 13)?;
     root.present()?;
     Ok(())
 }
@@ -258,36 +171,4 @@ fn grid_tick(x: f64, values: &[f64]) -> String {
         Some(&v) if (x - k).abs() < 1e-6 && k >= 0.0 && v.is_finite() => tick(v),
         _ => String::new(),
     }
-}
-
-/// A short tick label: four significant figures, exponent form for very large or small values.
-fn tick(v: f64) -> String {
-    if v != 0.0 && !(1e-3..1e5).contains(&v.abs()) {
-        format!("{v:.3e}")
-    } else {
-        let text = format!("{v:.4}");
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
-
-/// The viridis colour map at `t ∈ [0, 1]` (five-stop linear interpolation).
-fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let position = t * (STOPS.len() - 1) as f64;
-    let k = (position.floor() as usize).min(STOPS.len() - 2);
-    let f = position - k as f64;
-    let mix = |a: f64, b: f64| (a + f * (b - a)).round() as u8;
-    let (a, b) = (STOPS[k], STOPS[k + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }

@@ -28,7 +28,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, RunIdentity, WriteMode};
+pub use dataset::{Backend, DatasetWriter, DesignResult, Flag, Format, RunIdentity, WriteMode};
 pub use design_set::DesignSet;
 pub use designs::Designs;
 pub use shard::Shard;
@@ -295,4 +295,9 @@ fn progress_bar(total: usize, done: usize, quiet: bool) -> ProgressBar {
     }
     bar.set_position(done as u64);
     bar
+}
+
+/// A request refused as bad input (exit 2 in the CLI): a wrapped [`crate::Error::Invalid`].
+pub fn refused(message: String) -> SweepError {
+    SweepError::Analysis(crate::Error::Invalid(message))
 }

@@ -72,8 +72,9 @@ pub fn run(args: FlutterArgs) -> Result<(), CliError> {
     }
     let gradient_of = |list: &str| gradients(&wing, theory, method, &result, &Parameter::parse_list(list, &case)?);
     let gradient = args.gradient.as_deref().map(gradient_of).transpose()?;
-    write_locus_and_plot(&args.locus, &args.plot, &case.name, &result)?;
     let names = args.study.names(method);
+    let title = format!("{} — {}, {} flow, {} method", case.name, names[0], names[1], names[2]);
+    write_locus_and_plot(&args.locus, &args.plot, &title, &result)?;
     if args.json {
         print_json(&study::flutter_report_json(&case, &names, &wing.modes.info, &result, &wing.scaling.source, gradient.as_ref())?)
     } else {

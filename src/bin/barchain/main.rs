@@ -9,6 +9,7 @@ mod flutter;
 mod merge;
 mod modes;
 mod outputs;
+mod plot;
 mod quasi_linear;
 mod section;
 mod slurm;
@@ -47,6 +48,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Join shard datasets (from `sweep --shard I/N`) into one, sorted by design index.
     Merge(merge::MergeArgs),
+    /// Re-plot a sweep dataset (CSV or Parquet): flutter speed by unstable mode, or coloured by speed.
+    Plot(plot::PlotArgs),
     /// Validate a case file (and overrides) or a sweep spec (and the case it names) without
     /// analysing it; every error of the file that can be found is reported.
     #[command(after_help = CASE_HELP, mut_arg("case", |arg| arg.help("Case file or sweep spec (TOML)")))]
@@ -61,6 +64,7 @@ fn main() -> ExitCode {
         Command::Section(args) => section::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Merge(args) => merge::run(args),
+        Command::Plot(args) => plot::run(args),
         Command::Check(args) => check::run(args),
     };
     match result {

@@ -32,9 +32,9 @@ pub fn run(args: &FlutterArgs, case: &Case, wing: &Wing, method: Method, speeds:
     let options = QuasiLinearOptions { alpha_rad: alpha_deg.to_radians(), include_bodies: !args.exclude_bodies, ..Default::default() };
     let ql = QuasiLinear::new(wing, options)?;
     let result = quasi_linear_flutter(&ql, method, speeds)?;
-    let title = format!("{} — quasi-linear, α = {alpha_deg}° (with the wind-off frequencies)", case.name);
-    write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let names = args.study.names(method);
+    let title = format!("{} — quasi-linear, α = {alpha_deg}° — {}, {} flow, {} method (with the wind-off frequencies)", case.name, names[0], names[1], names[2]);
+    write_locus_and_plot(&args.locus, &args.plot, &title, &result.with_wind_off_locus())?;
     let stability = &result.stability;
     barchain::study::check_finite_result(&wing.modes.info, stability)?;
     if args.json {

@@ -53,8 +53,9 @@ pub fn run(args: SectionArgs) -> Result<(), CliError> {
     let speeds = flutter_speeds(args.study.speeds, &case, &model)?;
     let result = analyse(&model, method, &speeds).map_err(Error::from)?;
     check_finite_result(&modes.info, &result)?;
-    write_locus_and_plot(&args.locus, &args.plot, &format!("{} — typical section at {:.0} % span", case.name, 100.0 * args.at), &result)?;
     let names = args.study.names(method);
+    let title = format!("{} — typical section at {:.0} % span — {}, {} flow, {} method", case.name, 100.0 * args.at, names[0], names[1], names[2]);
+    write_locus_and_plot(&args.locus, &args.plot, &title, &result)?;
     if args.json {
         let mut value = flutter_report_json(&case, &names, &modes.info, &result, &scaling.source, None)?;
         value["section"] = serde_json::to_value(&tuned).map_err(|e| Error::Output(e.to_string()))?;

@@ -6,7 +6,7 @@ use barchain::case::Case;
 use barchain::sweep::manifest::manifest_path;
 use barchain::sweep::dataset::plot_path;
 use barchain::sweep::run::{run_spec, BackendChoice, RunStart, SweepRun};
-use barchain::sweep::{Designs, RunOptions, Shard, SweepSpec, WriteMode};
+use barchain::sweep::{Designs, Format, RunOptions, Shard, SweepSpec, WriteMode};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -21,6 +21,9 @@ pub struct SweepArgs {
     /// Output dataset (CSV); the manifest goes to OUT.manifest.json, the plot to OUT with .svg (OUT.plot.svg if OUT ends in .svg), the lock to OUT.lock. Default: SPEC stem + .csv.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Dataset format: csv or parquet (typed columns, manifest in the metadata). Default: from --out's extension (.parquet, else CSV); the default --out gets this extension.
+    #[arg(long, value_enum)]
+    format: Option<Format>,
     /// Evaluate the designs i with i % N == I only (default from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT).
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
@@ -58,9 +61,13 @@ pub struct SweepArgs {
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let spec = SweepSpec::load(&args.spec)?;
+    let format = args.format;
     let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension("csv")
+        PathBuf::from(args.spec.file_stem().map(|s| s.to_os_string()).unwrap_or_default()).with_extension(format.unwrap_or(Format::Csv).extension())
     });
+    if let Some(f) = format.filter(|&f| f != Format::of_output(&out)) {
+        return Err(CliError::Usage(format!("--format {} with --out {}: a name ending in .parquet is Parquet, any other CSV; give --out a .{} name or drop --format", f.extension(), out.display(), f.extension())));
+    }
     barchain::gradient::Parameter::parse_names(spec.gradients(), &Case::load(spec.case_path())?)?;
     if let Some(tasks) = args.slurm {
         let case = Case::load(spec.case_path())?;

@@ -79,7 +79,7 @@ impl Wing {
     /// Discretise, extract `case.analysis.modes` modes (banded solver) and build the modal
     /// model for a strip theory.
     pub fn build(case: &Case, theory: StripTheory) -> Result<Wing, Error> {
-        Wing::assemble(case, theory, None)
+        Wing::assemble(case, theory, None, None)
     }
 
     /// The wing of a nearby `case` (a perturbed design, theory.md §G2): like [`Wing::build`], but
@@ -88,7 +88,13 @@ impl Wing {
     /// scaling is reused when the planform, aero options and strips are unchanged.
     /// `theory` must be the one `self` was built with.
     pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<Wing, Error> {
-        Wing::assemble(case, theory, Some(self))
+        Wing::assemble(case, theory, Some(self), None)
+    }
+
+    /// [`Wing::rebuild`] with the modes of the nearby `case` given (continued along their
+    /// derivatives, theory.md §G5) instead of solved.
+    pub fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<Wing, Error> {
+        Wing::assemble(case, theory, Some(self), Some(modes))
     }
 
     /// This wing with its modes converged as far as [`Modes::near`] takes them (the base point
@@ -99,12 +105,13 @@ impl Wing {
         Ok(Wing { modes, model, ..self.clone() })
     }
 
-    fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>) -> Result<Wing, Error> {
+    fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>, given: Option<Modes>) -> Result<Wing, Error> {
         let chain = BarChain::from_case(case, case.analysis.segments);
         let count = case.analysis.modes;
-        let modes = match near {
-            Some(w) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
-            Some(w) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
+        let modes = match (given, near) {
+            (Some(modes), _) => modes,
+            (None, Some(w)) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
+            (None, Some(w)) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
             _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
         };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();

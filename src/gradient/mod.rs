@@ -14,6 +14,8 @@ pub use point::CriticalPoint;
 use crate::aero::StripTheory;
 use crate::flutter::eigen::C64;
 use crate::flutter::{Flow, Method, Stability};
+use crate::case::Case;
+use crate::structure::{BarChain, ModeSensitivity};
 use crate::{Error, Wing};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::f64::consts::TAU;
@@ -102,16 +104,18 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
     });
     let centre = [flutter.as_ref().map(|f| f.lambda), divergence];
     let mut entries = Vec::new();
+    let mut modal = None;
     for p in parameters {
         let h = p.step(&base.case)?;
         let mut sides = [[None; 2]; 2];
-        for (side, delta) in sides.iter_mut().zip([h, -h]) {
-            let moved = p.moved(&base.case, delta)?;
-            if let Err(e) = moved.validate() {
-                nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name));
-                break;
+        let moved = [p.moved(&base.case, h)?, p.moved(&base.case, -h)?];
+        match moved.iter().zip([h, -h]).find_map(|(c, delta)| c.validate().err().map(|e| (delta, e))) {
+            Some((delta, e)) => nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name)),
+            None => {
+                for (side, wing) in sides.iter_mut().zip(perturbed(&base, theory, &moved, h, &mut modal)?) {
+                    *side = continued_roots(&wing, flow, flutter.as_ref(), divergence);
+                }
             }
-            *side = continued_roots(&base.rebuild(&moved, theory)?, flow, flutter.as_ref(), divergence);
         }
         let unit = RELATIVE_STEP / h;
         let mut s = Sensitivity::default();
@@ -134,6 +138,22 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
         entries.push((p.name.clone(), s));
     }
     Ok(Gradients { entries, nonsmooth })
+}
+
+/// The wings of the cases `moved` = `p ± h` (§G2): the base modes where the bar chain is
+/// unchanged (density, aerodynamic fields), else the base modes continued to first order along
+/// their derivatives (§G5; `modal`: the base's Nelson factors, prepared once for all parameters).
+fn perturbed(base: &Wing, theory: StripTheory, moved: &[Case; 2], h: f64, modal: &mut Option<ModeSensitivity>) -> Result<[Wing; 2], Error> {
+    let chains = moved.clone().map(|c| BarChain::from_case(&c, c.analysis.segments));
+    if chains.iter().any(|c| *c == base.chain || c.len() != base.chain.len()) {
+        return Ok([base.rebuild(&moved[0], theory)?, base.rebuild(&moved[1], theory)?]);
+    }
+    let sensitivity = match modal {
+        Some(s) => s,
+        None => modal.insert(base.modes.sensitivity(&base.chain)?),
+    };
+    let d = sensitivity.derivative(&chains[0], &chains[1], h);
+    Ok([base.rebuild_with(&moved[0], theory, base.modes.stepped(&d, h))?, base.rebuild_with(&moved[1], theory, base.modes.stepped(&d, -h))?])
 }
 
 /// The flutter root and divergence eigenvalue of a perturbed wing that continue the base ones,

@@ -7,15 +7,15 @@ use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Half-bandwidth of the interleaved pencil: `w_i` couples to `w_{i−2}` through the bending
 /// springs (index distance 4).
-const HALF_BAND: usize = 4;
+pub(super) const HALF_BAND: usize = 4;
 /// Subspace-iteration cap.
 const MAX_ITERATIONS: usize = 500;
 /// Relative change of the retained eigenvalues that ends the iteration.
 const TOLERANCE: f64 = 1e-12;
 
 /// Symmetric band matrix, lower band stored by rows: `band[i][d] = A[i][i−d]`.
-struct Band {
-    band: Vec<[f64; HALF_BAND + 1]>,
+pub(super) struct Band {
+    pub(super) band: Vec<[f64; HALF_BAND + 1]>,
 }
 
 impl Band {
@@ -34,7 +34,7 @@ impl Band {
         }
     }
 
-    fn mul(&self, x: &[f64], y: &mut [f64]) {
+    pub(super) fn mul(&self, x: &[f64], y: &mut [f64]) {
         let n = self.band.len();
         y.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..n {
@@ -91,15 +91,15 @@ impl Band {
 }
 
 /// Interleaved index of `w_i` and `θ_i`.
-fn w(i: usize) -> usize {
+pub(super) fn w(i: usize) -> usize {
     2 * i
 }
-fn th(i: usize) -> usize {
+pub(super) fn th(i: usize) -> usize {
     2 * i + 1
 }
 
 /// Stiffness and mass of the chain in interleaved joint variables (§S2, §S3, §S4 cost note).
-fn assemble(chain: &BarChain) -> (Band, Band) {
+pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let n = chain.len();
     let mut k = Band::zeros(2 * n);
     let mut m = Band::zeros(2 * n);

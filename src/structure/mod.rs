@@ -5,9 +5,11 @@ pub mod analytic;
 mod banded;
 mod chain;
 mod dense;
+mod derivative;
 mod nearby;
 
 pub use chain::{BarChain, JointBody, Segment};
+pub use derivative::{ModeDerivative, ModeSensitivity};
 
 use nalgebra::DMatrix;
 use serde::Serialize;

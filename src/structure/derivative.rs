@@ -1,0 +1,273 @@
+//! Derivatives of the natural modes with respect to a design parameter (theory.md §G5): Nelson's
+//! method on the bar chain's pencil in the interleaved joint variables of §S4, where `K − ω_r² M`
+//! is banded. One O(n) LU factor per mode for a design, one O(n) solve per mode and parameter:
+//! no perturbed eigen-solve.
+
+use super::banded::{assemble, th, w, Band, HALF_BAND};
+use super::{BarChain, ModeError, Modes};
+use nalgebra::DMatrix;
+
+/// Half-bandwidth of `K − ω² M` and of its `L` factor.
+const B: usize = HALF_BAND;
+/// Stored band of one column of the LU factors: rows `j − 2B ..= j + B` (`U` gains `B` upper
+/// diagonals from the row interchanges).
+const WIDTH: usize = 3 * B + 1;
+
+/// LU factors with partial pivoting of a band matrix of half-bandwidth [`B`], stored by columns
+/// (`L` as the elementary eliminations, as LAPACK's `gbtrf`).
+struct BandLu {
+    cols: Vec<[f64; WIDTH]>,
+    pivots: Vec<usize>,
+}
+
+impl BandLu {
+    fn at(&mut self, i: usize, j: usize) -> &mut f64 {
+        &mut self.cols[j][i + 2 * B - j]
+    }
+
+    fn get(&self, i: usize, j: usize) -> f64 {
+        self.cols[j][i + 2 * B - j]
+    }
+
+    /// Factor the `size × size` matrix whose entry `(i, j)` (`|i − j| ≤ B`) is `entry(i, j)`.
+    fn factor(size: usize, entry: impl Fn(usize, usize) -> f64) -> Result<BandLu, ModeError> {
+        let mut lu = BandLu { cols: vec![[0.0; WIDTH]; size], pivots: vec![0; size] };
+        for j in 0..size {
+            for i in j.saturating_sub(B)..(j + B + 1).min(size) {
+                *lu.at(i, j) = entry(i, j);
+            }
+        }
+        for k in 0..size {
+            let last = (k + B).min(size - 1);
+            let right = (k + 2 * B).min(size - 1);
+            let p = (k..=last).max_by(|&a, &b| lu.get(a, k).abs().total_cmp(&lu.get(b, k).abs())).unwrap_or(k);
+            let pivot = lu.get(p, k);
+            if !(pivot.abs() > 0.0) {
+                return Err(ModeError::Singular);
+            }
+            lu.pivots[k] = p;
+            if p != k {
+                for j in k..=right {
+                        let (a, b) = (lu.get(k, j), lu.get(p, j));
+                    *lu.at(k, j) = b;
+                    *lu.at(p, j) = a;
+                }
+            }
+            for i in k + 1..=last {
+                let l = lu.get(i, k) / pivot;
+                *lu.at(i, k) = l;
+                for j in k + 1..=right {
+                    let u = lu.get(k, j);
+                    *lu.at(i, j) -= l * u;
+                }
+            }
+        }
+        Ok(lu)
+    }
+
+    /// Solve `A x = b` in place.
+    fn solve(&self, x: &mut [f64]) {
+        let size = x.len();
+        for k in 0..size {
+            x.swap(k, self.pivots[k]);
+            for i in k + 1..(k + B + 1).min(size) {
+                x[i] -= self.get(i, k) * x[k];
+            }
+        }
+        for k in (0..size).rev() {
+            let mut s = x[k];
+            for j in k + 1..(k + 2 * B + 1).min(size) {
+                s -= self.get(k, j) * x[j];
+            }
+            x[k] = s / self.get(k, k);
+        }
+    }
+}
+
+/// Entry `(i, j)` of a symmetric [`Band`] (zero outside the band).
+fn band_entry(a: &Band, i: usize, j: usize) -> f64 {
+    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+    if hi - lo > B {
+        0.0
+    } else {
+        a.band[hi][hi - lo]
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3) from the joint-variable mass
+/// band `m` of the same chain: `M = T⁻ᵀ M_w T⁻¹`, `T⁻¹φ = w` the joint deflections, so
+/// `(T⁻ᵀg)_k = l_k Σ_{i≥k} g_i`.
+fn mass_times(chain: &BarChain, m: &Band, shape: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut g = vec![0.0; 2 * n];
+    m.mul(&to_joint(chain, shape), &mut g);
+    let mut out = vec![0.0; 2 * n];
+    let mut suffix = 0.0;
+    for i in (0..n).rev() {
+        suffix += g[w(i)];
+        out[i] = chain.segments[i].length * suffix;
+        out[n + i] = g[th(i)];
+    }
+    out
+}
+
+/// `dK χ` and `χᵀ dK χ` in bar-angle coordinates, where `K = D₁ᵀ S D₁` with `D₁` the unit joint
+/// differences (§S2), so `dK = D₁ᵀ dS D₁` for any parameter: only the spring stiffnesses move,
+/// differenced from the chains at `p ± h` (no cancellation of large entries).
+fn stiffness_derivative_times(plus: &BarChain, minus: &BarChain, h: f64, shape: &[f64]) -> (Vec<f64>, f64) {
+    let n = plus.len();
+    let mut out = vec![0.0; 2 * n];
+    let mut form = 0.0;
+    for (offset, spring) in [(0, (|s: &super::Segment| s.bending_spring) as fn(&super::Segment) -> f64), (n, |s| s.torsion_spring)] {
+        for (i, (a, b)) in plus.segments.iter().zip(&minus.segments).enumerate() {
+            let dk = (spring(a) - spring(b)) / (2.0 * h);
+            let strain = shape[offset + i] - if i > 0 { shape[offset + i - 1] } else { 0.0 };
+            form += dk * strain * strain;
+            out[offset + i] += dk * strain;
+            if i > 0 {
+                out[offset + i - 1] -= dk * strain;
+            }
+        }
+    }
+    (out, form)
+}
+
+/// First-order change of a design's modes per unit parameter (§G5).
+#[derive(Clone, Debug)]
+pub struct ModeDerivative {
+    /// `d(ω²)/dp` [rad²/s² per unit], one per mode.
+    pub omega_sq: Vec<f64>,
+    /// `dχ/dp` (columns, rows as [`Modes::shapes`]), for the normalisation `χᵀMχ = 1`.
+    pub shapes: DMatrix<f64>,
+}
+
+/// One mode prepared for Nelson's method: `ω²`, its shape, `Mχ` (bar-angle coordinates), the
+/// pinned joint variable and the LU factors of `K_w − ω² M_w` with that row and column replaced
+/// by unit ones.
+struct Prepared {
+    omega_sq: f64,
+    shape: Vec<f64>,
+    mass_shape: Vec<f64>,
+    pinned: usize,
+    factors: BandLu,
+}
+
+/// Nelson's factors of one design's retained modes (§G5), shared by every parameter.
+pub struct ModeSensitivity {
+    chain: BarChain,
+    modes: Vec<Prepared>,
+}
+
+impl Modes {
+    /// Prepare the derivatives of these modes of `chain` (§G5): per mode, the band LU of
+    /// `K_w − ω² M_w` in joint variables (partial pivoting: the matrix is indefinite) with
+    /// Nelson's pinned joint variable, the one of largest `|x_k| √M_kk`.
+    pub fn sensitivity(&self, chain: &BarChain) -> Result<ModeSensitivity, ModeError> {
+        let n = chain.len();
+        let (k, m) = assemble(chain);
+        let modes = (0..self.omega.len())
+            .map(|c| {
+                let shape = self.shapes.column(c).as_slice().to_vec();
+                let joint = to_joint(chain, &shape);
+                let omega_sq = self.omega[c] * self.omega[c];
+                let weight = |i: usize| joint[i].abs() * band_entry(&m, i, i).sqrt();
+                let pinned = (0..2 * n).max_by(|&a, &b| weight(a).total_cmp(&weight(b))).unwrap_or(0);
+                let entry = |i: usize, j: usize| match (i == pinned, j == pinned) {
+                    (true, true) => 1.0,
+                    (false, false) => band_entry(&k, i, j) - omega_sq * band_entry(&m, i, j),
+                    _ => 0.0,
+                };
+                let factors = BandLu::factor(2 * n, entry)?;
+                let mass_shape = mass_times(chain, &m, &shape);
+                Ok(Prepared { omega_sq, shape, mass_shape, pinned, factors })
+            })
+            .collect::<Result<Vec<_>, ModeError>>()?;
+        Ok(ModeSensitivity { chain: chain.clone(), modes })
+    }
+
+    /// These modes moved by `t` along `d` (first order): `ω² + t dω²`, `χ + t dχ`, labels kept.
+    pub fn stepped(&self, d: &ModeDerivative, t: f64) -> Modes {
+        let omega = self.omega.iter().zip(&d.omega_sq).map(|(w, dw)| (w * w + t * dw).max(0.0).sqrt()).collect();
+        let mut info = self.info.clone();
+        for (i, o) in info.iter_mut().zip(&omega) {
+            i.frequency_hz = o / std::f64::consts::TAU;
+        }
+        Modes { omega, shapes: &self.shapes + &d.shapes * t, info }
+    }
+}
+
+impl ModeSensitivity {
+    /// `d(ω²)/dp` and `dχ/dp` of every mode, for a parameter whose chains at `p ± h` are `plus`
+    /// and `minus` (§G5). In bar-angle coordinates `χ = (φ, θ)`, which do not depend on the
+    /// design: `dK χ` from the spring derivatives, `dM χ` from the mass operators at `p ± h`
+    /// (both exact for the section data, which enter linearly, and for `x_CG`, quadratically);
+    /// `dω² = χᵀ(dK − ω² dM)χ`; `(K − ω²M) dχ = −(dK − ω² dM − dω² M) χ =: f`, solved as
+    /// `T ᵀ(K − ω²M) T y = Tᵀf`, `dχ = v + cχ` with `v = T y` (`T`: joint variables to bar
+    /// angles of the base chain; `y` pinned to 0 at one joint variable) and
+    /// `c = −χᵀMv − ½ χᵀdMχ`.
+    pub fn derivative(&self, plus: &BarChain, minus: &BarChain, h: f64) -> ModeDerivative {
+        let n = self.chain.len();
+        let (mp, mm) = (assemble(plus).1, assemble(minus).1);
+        let mut shapes = DMatrix::zeros(2 * n, self.modes.len());
+        let mut omega_sq = Vec::with_capacity(self.modes.len());
+        for (c, mode) in self.modes.iter().enumerate() {
+            let x = &mode.shape;
+            let (plus_mx, minus_mx) = (mass_times(plus, &mp, x), mass_times(minus, &mm, x));
+            let dmx: Vec<f64> = plus_mx.iter().zip(&minus_mx).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let (dkx, xdkx) = stiffness_derivative_times(plus, minus, h, x);
+            let xdmx = dot(x, &dmx);
+            let d_omega_sq = xdkx - mode.omega_sq * xdmx;
+            let f: Vec<f64> = (0..2 * n).map(|i| -(dkx[i] - mode.omega_sq * dmx[i] - d_omega_sq * mode.mass_shape[i])).collect();
+            let mut y = joint_transpose(&self.chain, &f);
+            y[mode.pinned] = 0.0;
+            mode.factors.solve(&mut y);
+            let v = from_joint(&self.chain, &y);
+            let scale = -dot(&mode.mass_shape, &v) - 0.5 * xdmx;
+            for (i, (vi, xi)) in v.iter().zip(x).enumerate() {
+                shapes[(i, c)] = vi + scale * xi;
+            }
+            omega_sq.push(d_omega_sq);
+        }
+        ModeDerivative { omega_sq, shapes }
+    }
+}
+
+/// Interleaved joint variables `x = T⁻¹χ` of a shape `χ = (φ, θ)` (§S3: `w_i = Σ_{j≤i} l_j φ_j`).
+fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut x = vec![0.0; 2 * n];
+    for (i, wi) in chain.joint_deflection(&shape[..n]).into_iter().enumerate() {
+        x[w(i)] = wi;
+        x[th(i)] = shape[n + i];
+    }
+    x
+}
+
+/// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
+fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut out = vec![0.0; 2 * n];
+    let mut inboard = 0.0;
+    for (i, s) in chain.segments.iter().enumerate() {
+        out[i] = (x[w(i)] - inboard) / s.length;
+        out[n + i] = x[th(i)];
+        inboard = x[w(i)];
+    }
+    out
+}
+
+/// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
+fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut out = vec![0.0; 2 * n];
+    for (i, s) in chain.segments.iter().enumerate() {
+        let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
+        out[w(i)] = g[i] / s.length - outboard;
+        out[th(i)] = g[n + i];
+    }
+    out
+}

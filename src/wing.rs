@@ -97,14 +97,6 @@ impl Wing {
         Wing::assemble(case, theory, Some(self), Some(modes))
     }
 
-    /// This wing with its modes converged as far as [`Modes::near`] takes them (the base point
-    /// of model differences, §G2).
-    pub fn polished(&self) -> Result<Wing, Error> {
-        let modes = self.modes.near(&self.chain)?;
-        let model = modal_model(&self.case, &self.chain, &modes, &self.scaling);
-        Ok(Wing { modes, model, ..self.clone() })
-    }
-
     fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>, given: Option<Modes>) -> Result<Wing, Error> {
         let chain = BarChain::from_case(case, case.analysis.segments);
         let count = case.analysis.modes;

@@ -88,12 +88,11 @@ pub fn gradients(wing: &Wing, theory: StripTheory, method: Method, stability: &S
 /// Gradients at a critical point of `wing` (`flow`: lag states for p-k and ss, SQU for p),
 /// for callers that locate the point themselves (a sweep's refined design, §G).
 pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
-    let base = wing.polished()?;
     let mut nonsmooth = point.flutter_nonsmooth.clone();
-    let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(&base, flow, u, f, &mut nonsmooth));
+    let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(wing, flow, u, f, &mut nonsmooth));
     let divergence = point.divergence_m_s.and_then(|u| {
         let nu = C64::new(1.0 / (u * u), 0.0);
-        let found = root::divergence_pencil(&base.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
+        let found = root::divergence_pencil(&wing.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
         match found {
             Some((v, gap)) if gap > CROSSING_SEPARATION * v.norm() => Some(v),
             _ => {
@@ -106,14 +105,14 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
     let mut entries = Vec::new();
     let mut modal = None;
     for p in parameters {
-        let h = p.step(&base.case)?;
+        let h = p.step(&wing.case)?;
         let mut sides = [[None; 2]; 2];
-        let moved = [p.moved(&base.case, h)?, p.moved(&base.case, -h)?];
+        let moved = [p.moved(&wing.case, h)?, p.moved(&wing.case, -h)?];
         match moved.iter().zip([h, -h]).find_map(|(c, delta)| c.validate().err().map(|e| (delta, e))) {
             Some((delta, e)) => nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name)),
             None => {
-                for (side, wing) in sides.iter_mut().zip(perturbed(&base, theory, &moved, h, &mut modal)?) {
-                    *side = continued_roots(&wing, flow, flutter.as_ref(), divergence);
+                for (side, w) in sides.iter_mut().zip(perturbed(wing, theory, &moved, h, &mut modal)?) {
+                    *side = continued_roots(&w, flow, flutter.as_ref(), divergence);
                 }
             }
         }

@@ -98,19 +98,29 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3) from the joint-variable mass
-/// band `m` of the same chain: `M = T⁻ᵀ M_w T⁻¹`, `T⁻¹φ = w` the joint deflections, so
-/// `(T⁻ᵀg)_k = l_k Σ_{i≥k} g_i`.
-fn mass_times(chain: &BarChain, m: &Band, shape: &[f64]) -> Vec<f64> {
+/// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3): the inertial force of each
+/// lumped translation `F = m (ζ − x θ)` (segment midpoints, joint bodies) and rotation `μ θ`,
+/// and their virtual work on each angle: `(Mχ)_{φ_k} = l_k (F_k/2 + Σ_{i>k} F_i + Σ_{j≥k} F_P)`,
+/// `(Mχ)_{θ_k} = −x_k F_k + μ_k l_k θ_k` plus the bodies at joint `k`.
+fn mass_times(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
     let n = chain.len();
-    let mut g = vec![0.0; 2 * n];
-    m.mul(&to_joint(chain, shape), &mut g);
+    let (phi, theta) = shape.split_at(n);
+    let (zeta, joint) = (chain.midpoint_deflection(phi), chain.joint_deflection(phi));
     let mut out = vec![0.0; 2 * n];
-    let mut suffix = 0.0;
-    for i in (0..n).rev() {
-        suffix += g[w(i)];
-        out[i] = chain.segments[i].length * suffix;
-        out[n + i] = g[th(i)];
+    let mut body_force = vec![0.0; n];
+    for p in &chain.bodies {
+        let f = p.mass * (joint[p.joint] - p.x * theta[p.joint]);
+        body_force[p.joint] += f;
+        out[n + p.joint] += -p.x * f + p.inertia * theta[p.joint];
+    }
+    let mut outboard = 0.0;
+    for k in (0..n).rev() {
+        let s = &chain.segments[k];
+        let f = s.mass * s.length * (zeta[k] - s.x_cg * theta[k]);
+        outboard += body_force[k];
+        out[k] = s.length * (0.5 * f + outboard);
+        outboard += f;
+        out[n + k] += -s.x_cg * f + s.inertia * s.length * theta[k];
     }
     out
 }
@@ -182,7 +192,7 @@ impl Modes {
                     _ => 0.0,
                 };
                 let factors = BandLu::factor(2 * n, entry)?;
-                let mass_shape = mass_times(chain, &m, &shape);
+                let mass_shape = mass_times(chain, &shape);
                 Ok(Prepared { omega_sq, shape, mass_shape, pinned, factors })
             })
             .collect::<Result<Vec<_>, ModeError>>()?;
@@ -211,12 +221,11 @@ impl ModeSensitivity {
     /// `c = −χᵀMv − ½ χᵀdMχ`.
     pub fn derivative(&self, plus: &BarChain, minus: &BarChain, h: f64) -> ModeDerivative {
         let n = self.chain.len();
-        let (mp, mm) = (assemble(plus).1, assemble(minus).1);
         let mut shapes = DMatrix::zeros(2 * n, self.modes.len());
         let mut omega_sq = Vec::with_capacity(self.modes.len());
         for (c, mode) in self.modes.iter().enumerate() {
             let x = &mode.shape;
-            let (plus_mx, minus_mx) = (mass_times(plus, &mp, x), mass_times(minus, &mm, x));
+            let (plus_mx, minus_mx) = (mass_times(plus, x), mass_times(minus, x));
             let dmx: Vec<f64> = plus_mx.iter().zip(&minus_mx).map(|(a, b)| (a - b) / (2.0 * h)).collect();
             let (dkx, xdkx) = stiffness_derivative_times(plus, minus, h, x);
             let xdmx = dot(x, &dmx);

@@ -30,8 +30,8 @@ fn dense_difference(c: &Case, p: &Parameter, h: f64, count: usize, base: &Modes)
 /// Nelson's derivatives from `solver`'s base modes against the Richardson extrapolation of
 /// dense differences at 10 h and 20 h: frequencies and shapes (max norm, relative to the
 /// mode's own scale per natural unit of the parameter) within `tol`.
-fn check(name: &str, params: &[&str], count: usize, solver: ModeSolver, tol: f64) {
-    let c = case(name, &[]);
+fn check(name: &str, overrides: &[&str], params: &[&str], count: usize, solver: ModeSolver, tol: f64) {
+    let c = case(name, overrides);
     let chain = BarChain::from_case(&c, c.analysis.segments);
     let base = Modes::compute(&chain, count, solver).expect("modes");
     let dense = dense_aligned(&c, count, &base);
@@ -54,10 +54,6 @@ fn check(name: &str, params: &[&str], count: usize, solver: ModeSolver, tol: f64
             let x_scale = dense.shapes.column(k).amax() / natural;
             let err_w = (d.omega_sq[k] - fd_w).abs() / (fd_w.abs() + 0.1 * w_scale);
             let err_x = (d.shapes.column(k) - &fd_x).amax() / (fd_x.amax() + 0.1 * x_scale);
-            let spread = (fine.1.column(k) - coarse.1.column(k)).amax() / fd_x.amax();
-            let e = d.shapes.column(k) - &fd_x;
-            let at = e.iamax();
-            println!("  spread {spread:.1e} err at {at} (n={}) got {:.6e} fd {:.6e}; fd max {:.3e}", chain.len(), d.shapes[(at, k)], fd_x[at], fd_x.amax());
             println!("{name} {solver:?} mode {} d/d{text}: dω² {:.8e} vs FD {fd_w:.8e} (rel {err_w:.1e}), dχ rel {err_x:.1e}", base.info[k].label, d.omega_sq[k]);
             assert!(err_w < tol && err_x < tol, "{name} mode {k} d/d{text}: dω² rel {err_w:.1e}, dχ rel {err_x:.1e}");
         }
@@ -67,11 +63,23 @@ fn check(name: &str, params: &[&str], count: usize, solver: ModeSolver, tol: f64
 const FIELDS: [&str; 6] = ["structure.EI", "structure.GJ", "structure.mass", "structure.inertia", "structure.x_cg", "structure.x_ea"];
 
 #[test]
-fn goland_dense_base() {
-    check("goland", &FIELDS, 4, ModeSolver::Dense, 1e-6);
+fn goland_section_fields_from_dense_and_banded_modes() {
+    check("goland", &[], &FIELDS, 4, ModeSolver::Dense, 1e-6);
+    check("goland", &[], &FIELDS, 4, ModeSolver::Banded, 1e-6);
 }
 
 #[test]
-fn goland_banded_base() {
-    check("goland", &FIELDS, 4, ModeSolver::Banded, 1e-6);
+fn pazy_tip_body_span_chord_and_streamwise_sweep() {
+    // Swept 20° with the streamwise root (torsion springs over l cos Λ), the tip body offset
+    // aft: every way a field reaches the chain — springs, lengths, offsets, joint bodies.
+    let params = [
+        "structure.point_mass.0.mass",
+        "structure.point_mass.0.inertia",
+        "structure.point_mass.0.x",
+        "wing.semi_span",
+        "wing.chord",
+        "wing.sweep_deg",
+        "structure.EI+structure.GJ",
+    ];
+    check("pazy", &["wing.sweep_deg=20", "structure.point_mass.0.x=0.5"], &params, 4, ModeSolver::Dense, 1e-6);
 }

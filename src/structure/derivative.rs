@@ -280,3 +280,81 @@ fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::structure::{JointBody, Segment};
+
+    /// A non-uniform chain with an offset joint body, moved by `p` in one of its data.
+    fn chain(field: usize, p: f64) -> BarChain {
+        let n = 12;
+        let on = |f: usize| if field == f { p } else { 0.0 };
+        let segments = (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                let s = [1.0 + on(0), 1.0 + on(1), 1.0 + on(2), 1.0 + on(3)];
+                Segment {
+                    length: 0.25,
+                    y_mid: 0.25 * (i as f64 + 0.5),
+                    mass: s[2] * (3.0 - t),
+                    inertia: s[3] * (0.2 + 0.1 * t),
+                    x_cg: 0.05 + 0.02 * t + on(4),
+                    x_ea_fraction: 0.4,
+                    bending_spring: s[0] * 4e3 * (2.0 - t),
+                    torsion_spring: s[1] * 9e2 * (1.5 - t * t),
+                }
+            })
+            .collect();
+        let body = JointBody { joint: 7, mass: 0.7 * (1.0 + on(5)), inertia: 0.05, x: 0.1 + on(6) };
+        BarChain { segments, bodies: vec![body] }
+    }
+
+    fn rough(size: usize) -> Vec<f64> {
+        (0..size).map(|i| ((i * 7 + 3) as f64 * 0.61).sin()).collect()
+    }
+
+    fn times(a: &Band, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; x.len()];
+        a.mul(x, &mut y);
+        y
+    }
+
+    fn max_abs(v: &[f64]) -> f64 {
+        v.iter().fold(0.0, |a, x| a.max(x.abs()))
+    }
+
+    #[test]
+    fn mass_operator_equals_the_assembled_joint_variable_mass() {
+        // Tᵀ M T y (bar-angle operator) against the banded joint-variable assembly M_w y.
+        let c = chain(0, 0.0);
+        let y = rough(2 * c.len());
+        let got = joint_transpose(&c, &mass_times(&c, &from_joint(&c, &y)));
+        let want = times(&assemble(&c).1, &y);
+        let err = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / max_abs(&want);
+        assert!(err < 1e-13, "mass operator vs assembly: {err:e}");
+    }
+
+    #[test]
+    fn pencil_derivatives_equal_differences_of_the_assembled_matrices() {
+        // dK (spring derivatives) and dM (mass operator at p ± h) against central differences of
+        // the banded K_w, M_w at a 100× larger step (exact: K, M are linear in the springs,
+        // masses and inertias, quadratic in the offsets), on a rough vector (no cancellation).
+        let (h, wide) = (1e-4, 1e-2);
+        for field in 0..7 {
+            let (plus, minus) = (chain(field, h), chain(field, -h));
+            let y = rough(2 * plus.len());
+            let x = from_joint(&chain(field, 0.0), &y);
+            let dk = joint_transpose(&plus, &stiffness_derivative_times(&plus, &minus, h, &x).0);
+            let dm: Vec<f64> = mass_times(&plus, &x).iter().zip(mass_times(&minus, &x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let dm = joint_transpose(&plus, &dm);
+            let ((kp, mp), (km, mm)) = (assemble(&chain(field, wide)), assemble(&chain(field, -wide)));
+            for (got, a, b, what) in [(&dk, &kp, &km, "dK"), (&dm, &mp, &mm, "dM")] {
+                let want: Vec<f64> = times(a, &y).iter().zip(times(b, &y)).map(|(p, m)| (p - m) / (2.0 * wide)).collect();
+                let scale = max_abs(&want).max(1e-12 * max_abs(&times(a, &y)));
+                let err = got.iter().zip(&want).map(|(g, w)| (g - w).abs()).fold(0.0, f64::max) / scale;
+                assert!(err < 1e-9, "field {field} {what}: {err:e}");
+            }
+        }
+    }
+}

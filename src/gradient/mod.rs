@@ -1,8 +1,9 @@
 //! Flutter-speed, flutter-frequency and divergence-speed gradients with respect to any numeric
 //! case field (theory.md §G): the implicit-function derivative of the critical root at the
 //! crossing, with `∂λ/∂U` exact from eigenvectors (§G1) and `∂λ/∂p` a central difference of the
-//! modal model's eigenvalue at fixed speed (§G2), checked by its one-sided halves (§G3);
-//! non-smooth points are flagged, never differentiated (§G4).
+//! modal model's eigenvalue at fixed speed (§G2) along the exact mode derivatives (Nelson's
+//! method, §G5: no perturbed mode solve), checked by its one-sided halves (§G3); non-smooth
+//! points are flagged, never differentiated (§G4).
 
 mod parameter;
 mod point;

@@ -5,8 +5,8 @@ use crate::case::Case;
 use crate::Error;
 
 /// Relative step of the model differences (§G3): `h = 1e-4` of the field's natural scale: the
-/// central difference's truncation `h² f‴/6` and its rounding `ε_λ/h` (modes converged to a
-/// 1e-11 residual, [`crate::structure::Modes::near`]) are both ≈1e-8 relative.
+/// central difference's truncation `h² f‴/6` and its rounding `ε_λ/h` (the perturbed models
+/// share the base modes, continued along their derivatives, §G5) are both ≈1e-8 relative.
 pub const RELATIVE_STEP: f64 = 1e-4;
 
 /// One parameter of a gradient.

@@ -42,7 +42,7 @@ impl BandLu {
             let right = (k + 2 * B).min(size - 1);
             let p = (k..=last).max_by(|&a, &b| lu.get(a, k).abs().total_cmp(&lu.get(b, k).abs())).unwrap_or(k);
             let pivot = lu.get(p, k);
-            if !(pivot.abs() > 0.0) {
+            if pivot == 0.0 || !pivot.is_finite() {
                 return Err(ModeError::Singular);
             }
             lu.pivots[k] = p;
@@ -75,11 +75,8 @@ impl BandLu {
             }
         }
         for k in (0..size).rev() {
-            let mut s = x[k];
-            for j in k + 1..(k + 2 * B + 1).min(size) {
-                s -= self.get(k, j) * x[j];
-            }
-            x[k] = s / self.get(k, k);
+            let upper: f64 = (k + 1..(k + 2 * B + 1).min(size)).map(|j| self.get(k, j) * x[j]).sum();
+            x[k] = (x[k] - upper) / self.get(k, k);
         }
     }
 }

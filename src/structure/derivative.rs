@@ -213,7 +213,7 @@ impl ModeSensitivity {
     /// design: `dK χ` from the spring derivatives, `dM χ` from the mass operators at `p ± h`
     /// (both exact for the section data, which enter linearly, and for `x_CG`, quadratically);
     /// `dω² = χᵀ(dK − ω² dM)χ`; `(K − ω²M) dχ = −(dK − ω² dM − dω² M) χ =: f`, solved as
-    /// `T ᵀ(K − ω²M) T y = Tᵀf`, `dχ = v + cχ` with `v = T y` (`T`: joint variables to bar
+    /// `Tᵀ(K − ω²M)T y = Tᵀf`, `dχ = v + cχ` with `v = T y` (`T`: joint variables to bar
     /// angles of the base chain; `y` pinned to 0 at one joint variable) and
     /// `c = −χᵀMv − ½ χᵀdMχ`.
     pub fn derivative(&self, plus: &BarChain, minus: &BarChain, h: f64) -> ModeDerivative {

@@ -1,8 +1,9 @@
 //! Flutter-speed, flutter-frequency and divergence-speed gradients with respect to any numeric
 //! case field (theory.md §G): the implicit-function derivative of the critical root at the
 //! crossing, with `∂λ/∂U` exact from eigenvectors (§G1) and `∂λ/∂p` a central difference of the
-//! modal model's eigenvalue at fixed speed (§G2), checked by its one-sided halves (§G3);
-//! non-smooth points are flagged, never differentiated (§G4).
+//! modal model's eigenvalue at fixed speed (§G2) along the exact mode derivatives (Nelson's
+//! method, §G5: no perturbed mode solve), checked by its one-sided halves (§G3); non-smooth
+//! points are flagged, never differentiated (§G4).
 
 mod parameter;
 mod point;
@@ -14,6 +15,8 @@ pub use point::CriticalPoint;
 use crate::aero::StripTheory;
 use crate::flutter::eigen::C64;
 use crate::flutter::{Flow, Method, Stability};
+use crate::case::Case;
+use crate::structure::{BarChain, ModeSensitivity};
 use crate::{Error, Wing};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::f64::consts::TAU;
@@ -86,12 +89,11 @@ pub fn gradients(wing: &Wing, theory: StripTheory, method: Method, stability: &S
 /// Gradients at a critical point of `wing` (`flow`: lag states for p-k and ss, SQU for p),
 /// for callers that locate the point themselves (a sweep's refined design, §G).
 pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
-    let base = wing.polished()?;
     let mut nonsmooth = point.flutter_nonsmooth.clone();
-    let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(&base, flow, u, f, &mut nonsmooth));
+    let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(wing, flow, u, f, &mut nonsmooth));
     let divergence = point.divergence_m_s.and_then(|u| {
         let nu = C64::new(1.0 / (u * u), 0.0);
-        let found = root::divergence_pencil(&base.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
+        let found = root::divergence_pencil(&wing.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
         match found {
             Some((v, gap)) if gap > CROSSING_SEPARATION * v.norm() => Some(v),
             _ => {
@@ -102,16 +104,18 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
     });
     let centre = [flutter.as_ref().map(|f| f.lambda), divergence];
     let mut entries = Vec::new();
+    let mut modal = None;
     for p in parameters {
-        let h = p.step(&base.case)?;
+        let h = p.step(&wing.case)?;
         let mut sides = [[None; 2]; 2];
-        for (side, delta) in sides.iter_mut().zip([h, -h]) {
-            let moved = p.moved(&base.case, delta)?;
-            if let Err(e) = moved.validate() {
-                nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name));
-                break;
+        let moved = [p.moved(&wing.case, h)?, p.moved(&wing.case, -h)?];
+        match moved.iter().zip([h, -h]).find_map(|(c, delta)| c.validate().err().map(|e| (delta, e))) {
+            Some((delta, e)) => nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name)),
+            None => {
+                for (side, w) in sides.iter_mut().zip(perturbed(wing, theory, &moved, h, &mut modal)?) {
+                    *side = continued_roots(&w, flow, flutter.as_ref(), divergence);
+                }
             }
-            *side = continued_roots(&base.rebuild(&moved, theory)?, flow, flutter.as_ref(), divergence);
         }
         let unit = RELATIVE_STEP / h;
         let mut s = Sensitivity::default();
@@ -134,6 +138,22 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
         entries.push((p.name.clone(), s));
     }
     Ok(Gradients { entries, nonsmooth })
+}
+
+/// The wings of the cases `moved` = `p ± h` (§G2): the base modes where the bar chain is
+/// unchanged (density, aerodynamic fields), else the base modes continued to first order along
+/// their derivatives (§G5; `modal`: the base's Nelson factors, prepared once for all parameters).
+fn perturbed(base: &Wing, theory: StripTheory, moved: &[Case; 2], h: f64, modal: &mut Option<ModeSensitivity>) -> Result<[Wing; 2], Error> {
+    let chains = moved.clone().map(|c| BarChain::from_case(&c, c.analysis.segments));
+    if chains.iter().any(|c| *c == base.chain || c.len() != base.chain.len()) {
+        return Ok([base.rebuild(&moved[0], theory)?, base.rebuild(&moved[1], theory)?]);
+    }
+    let sensitivity = match modal {
+        Some(s) => s,
+        None => modal.insert(base.modes.sensitivity(&base.chain)?),
+    };
+    let d = sensitivity.derivative(&chains[0], &chains[1], h);
+    Ok([base.rebuild_with(&moved[0], theory, base.modes.stepped(&d, h))?, base.rebuild_with(&moved[1], theory, base.modes.stepped(&d, -h))?])
 }
 
 /// The flutter root and divergence eigenvalue of a perturbed wing that continue the base ones,

@@ -5,10 +5,12 @@ pub mod analytic;
 mod banded;
 mod chain;
 mod dense;
+mod derivative;
 mod modal;
 mod nearby;
 
 pub use chain::{BarChain, JointBody, Segment};
+pub use derivative::{ModeDerivative, ModeSensitivity};
 pub use modal::ModalStructure;
 
 use nalgebra::DMatrix;

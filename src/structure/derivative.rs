@@ -1,0 +1,357 @@
+//! Derivatives of the natural modes with respect to a design parameter (theory.md §G5): Nelson's
+//! method on the bar chain's pencil in the interleaved joint variables of §S4, where `K − ω_r² M`
+//! is banded. One O(n) LU factor per mode for a design, one O(n) solve per mode and parameter:
+//! no perturbed eigen-solve.
+
+use super::banded::{assemble, th, w, Band, HALF_BAND};
+use super::{BarChain, ModeError, Modes};
+use nalgebra::DMatrix;
+
+/// Half-bandwidth of `K − ω² M` and of its `L` factor.
+const B: usize = HALF_BAND;
+/// Stored band of one column of the LU factors: rows `j − 2B ..= j + B` (`U` gains `B` upper
+/// diagonals from the row interchanges).
+const WIDTH: usize = 3 * B + 1;
+
+/// LU factors with partial pivoting of a band matrix of half-bandwidth [`B`], stored by columns
+/// (`L` as the elementary eliminations, as LAPACK's `gbtrf`).
+struct BandLu {
+    cols: Vec<[f64; WIDTH]>,
+    pivots: Vec<usize>,
+}
+
+impl BandLu {
+    fn at(&mut self, i: usize, j: usize) -> &mut f64 {
+        &mut self.cols[j][i + 2 * B - j]
+    }
+
+    fn get(&self, i: usize, j: usize) -> f64 {
+        self.cols[j][i + 2 * B - j]
+    }
+
+    /// Factor the `size × size` matrix whose entry `(i, j)` (`|i − j| ≤ B`) is `entry(i, j)`.
+    fn factor(size: usize, entry: impl Fn(usize, usize) -> f64) -> Result<BandLu, ModeError> {
+        let mut lu = BandLu { cols: vec![[0.0; WIDTH]; size], pivots: vec![0; size] };
+        for j in 0..size {
+            for i in j.saturating_sub(B)..(j + B + 1).min(size) {
+                *lu.at(i, j) = entry(i, j);
+            }
+        }
+        for k in 0..size {
+            let last = (k + B).min(size - 1);
+            let right = (k + 2 * B).min(size - 1);
+            let p = (k..=last).max_by(|&a, &b| lu.get(a, k).abs().total_cmp(&lu.get(b, k).abs())).unwrap_or(k);
+            let pivot = lu.get(p, k);
+            if pivot == 0.0 || !pivot.is_finite() {
+                return Err(ModeError::Singular);
+            }
+            lu.pivots[k] = p;
+            if p != k {
+                for j in k..=right {
+                        let (a, b) = (lu.get(k, j), lu.get(p, j));
+                    *lu.at(k, j) = b;
+                    *lu.at(p, j) = a;
+                }
+            }
+            for i in k + 1..=last {
+                let l = lu.get(i, k) / pivot;
+                *lu.at(i, k) = l;
+                for j in k + 1..=right {
+                    let u = lu.get(k, j);
+                    *lu.at(i, j) -= l * u;
+                }
+            }
+        }
+        Ok(lu)
+    }
+
+    /// Solve `A x = b` in place.
+    fn solve(&self, x: &mut [f64]) {
+        let size = x.len();
+        for k in 0..size {
+            x.swap(k, self.pivots[k]);
+            for i in k + 1..(k + B + 1).min(size) {
+                x[i] -= self.get(i, k) * x[k];
+            }
+        }
+        for k in (0..size).rev() {
+            let upper: f64 = (k + 1..(k + 2 * B + 1).min(size)).map(|j| self.get(k, j) * x[j]).sum();
+            x[k] = (x[k] - upper) / self.get(k, k);
+        }
+    }
+}
+
+/// Entry `(i, j)` of a symmetric [`Band`] (zero outside the band).
+fn band_entry(a: &Band, i: usize, j: usize) -> f64 {
+    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
+    if hi - lo > B {
+        0.0
+    } else {
+        a.band[hi][hi - lo]
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3): the inertial force of each
+/// lumped translation `F = m (ζ − x θ)` (segment midpoints, joint bodies) and rotation `μ θ`,
+/// and their virtual work on each angle: `(Mχ)_{φ_k} = l_k (F_k/2 + Σ_{i>k} F_i + Σ_{j≥k} F_P)`,
+/// `(Mχ)_{θ_k} = −x_k F_k + μ_k l_k θ_k` plus the bodies at joint `k`.
+fn mass_times(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let (phi, theta) = shape.split_at(n);
+    let (zeta, joint) = (chain.midpoint_deflection(phi), chain.joint_deflection(phi));
+    let mut out = vec![0.0; 2 * n];
+    let mut body_force = vec![0.0; n];
+    for p in &chain.bodies {
+        let f = p.mass * (joint[p.joint] - p.x * theta[p.joint]);
+        body_force[p.joint] += f;
+        out[n + p.joint] += -p.x * f + p.inertia * theta[p.joint];
+    }
+    let mut outboard = 0.0;
+    for k in (0..n).rev() {
+        let s = &chain.segments[k];
+        let f = s.mass * s.length * (zeta[k] - s.x_cg * theta[k]);
+        outboard += body_force[k];
+        out[k] = s.length * (0.5 * f + outboard);
+        outboard += f;
+        out[n + k] += -s.x_cg * f + s.inertia * s.length * theta[k];
+    }
+    out
+}
+
+/// `dK χ` and `χᵀ dK χ` in bar-angle coordinates, where `K = D₁ᵀ S D₁` with `D₁` the unit joint
+/// differences (§S2), so `dK = D₁ᵀ dS D₁` for any parameter: only the spring stiffnesses move,
+/// differenced from the chains at `p ± h` (no cancellation of large entries).
+fn stiffness_derivative_times(plus: &BarChain, minus: &BarChain, h: f64, shape: &[f64]) -> (Vec<f64>, f64) {
+    let n = plus.len();
+    let mut out = vec![0.0; 2 * n];
+    let mut form = 0.0;
+    for (offset, spring) in [(0, (|s: &super::Segment| s.bending_spring) as fn(&super::Segment) -> f64), (n, |s| s.torsion_spring)] {
+        for (i, (a, b)) in plus.segments.iter().zip(&minus.segments).enumerate() {
+            let dk = (spring(a) - spring(b)) / (2.0 * h);
+            let strain = shape[offset + i] - if i > 0 { shape[offset + i - 1] } else { 0.0 };
+            form += dk * strain * strain;
+            out[offset + i] += dk * strain;
+            if i > 0 {
+                out[offset + i - 1] -= dk * strain;
+            }
+        }
+    }
+    (out, form)
+}
+
+/// First-order change of a design's modes per unit parameter (§G5).
+#[derive(Clone, Debug)]
+pub struct ModeDerivative {
+    /// `d(ω²)/dp` [rad²/s² per unit], one per mode.
+    pub omega_sq: Vec<f64>,
+    /// `dχ/dp` (columns, rows as [`Modes::shapes`]), for the normalisation `χᵀMχ = 1`.
+    pub shapes: DMatrix<f64>,
+}
+
+/// One mode prepared for Nelson's method: `ω²`, its shape, `Mχ` (bar-angle coordinates), the
+/// pinned joint variable and the LU factors of `K_w − ω² M_w` with that row and column replaced
+/// by unit ones.
+struct Prepared {
+    omega_sq: f64,
+    shape: Vec<f64>,
+    mass_shape: Vec<f64>,
+    pinned: usize,
+    factors: BandLu,
+}
+
+/// Nelson's factors of one design's retained modes (§G5), shared by every parameter.
+pub struct ModeSensitivity {
+    chain: BarChain,
+    modes: Vec<Prepared>,
+}
+
+impl Modes {
+    /// Prepare the derivatives of these modes of `chain` (§G5): per mode, the band LU of
+    /// `K_w − ω² M_w` in joint variables (partial pivoting: the matrix is indefinite) with
+    /// Nelson's pinned joint variable, the one of largest `|x_k| √M_kk`.
+    pub fn sensitivity(&self, chain: &BarChain) -> Result<ModeSensitivity, ModeError> {
+        let n = chain.len();
+        let (k, m) = assemble(chain);
+        let modes = (0..self.omega.len())
+            .map(|c| {
+                let shape = self.shapes.column(c).as_slice().to_vec();
+                let joint = to_joint(chain, &shape);
+                let omega_sq = self.omega[c] * self.omega[c];
+                let weight = |i: usize| joint[i].abs() * band_entry(&m, i, i).sqrt();
+                let pinned = (0..2 * n).max_by(|&a, &b| weight(a).total_cmp(&weight(b))).unwrap_or(0);
+                let entry = |i: usize, j: usize| match (i == pinned, j == pinned) {
+                    (true, true) => 1.0,
+                    (false, false) => band_entry(&k, i, j) - omega_sq * band_entry(&m, i, j),
+                    _ => 0.0,
+                };
+                let factors = BandLu::factor(2 * n, entry)?;
+                let mass_shape = mass_times(chain, &shape);
+                Ok(Prepared { omega_sq, shape, mass_shape, pinned, factors })
+            })
+            .collect::<Result<Vec<_>, ModeError>>()?;
+        Ok(ModeSensitivity { chain: chain.clone(), modes })
+    }
+
+    /// These modes moved by `t` along `d` (first order): `ω² + t dω²`, `χ + t dχ`, labels kept.
+    pub fn stepped(&self, d: &ModeDerivative, t: f64) -> Modes {
+        let omega = self.omega.iter().zip(&d.omega_sq).map(|(w, dw)| (w * w + t * dw).max(0.0).sqrt()).collect();
+        let mut info = self.info.clone();
+        for (i, o) in info.iter_mut().zip(&omega) {
+            i.frequency_hz = o / std::f64::consts::TAU;
+        }
+        Modes { omega, shapes: &self.shapes + &d.shapes * t, info }
+    }
+}
+
+impl ModeSensitivity {
+    /// `d(ω²)/dp` and `dχ/dp` of every mode, for a parameter whose chains at `p ± h` are `plus`
+    /// and `minus` (§G5). In bar-angle coordinates `χ = (φ, θ)`, which do not depend on the
+    /// design: `dK χ` from the spring derivatives, `dM χ` from the mass operators at `p ± h`
+    /// (both exact for the section data, which enter linearly, and for `x_CG`, quadratically);
+    /// `dω² = χᵀ(dK − ω² dM)χ`; `(K − ω²M) dχ = −(dK − ω² dM − dω² M) χ =: f`, solved as
+    /// `Tᵀ(K − ω²M)T y = Tᵀf`, `dχ = v + cχ` with `v = T y` (`T`: joint variables to bar
+    /// angles of the base chain; `y` pinned to 0 at one joint variable) and
+    /// `c = −χᵀMv − ½ χᵀdMχ`.
+    pub fn derivative(&self, plus: &BarChain, minus: &BarChain, h: f64) -> ModeDerivative {
+        let n = self.chain.len();
+        let mut shapes = DMatrix::zeros(2 * n, self.modes.len());
+        let mut omega_sq = Vec::with_capacity(self.modes.len());
+        for (c, mode) in self.modes.iter().enumerate() {
+            let x = &mode.shape;
+            let (plus_mx, minus_mx) = (mass_times(plus, x), mass_times(minus, x));
+            let dmx: Vec<f64> = plus_mx.iter().zip(&minus_mx).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let (dkx, xdkx) = stiffness_derivative_times(plus, minus, h, x);
+            let xdmx = dot(x, &dmx);
+            let d_omega_sq = xdkx - mode.omega_sq * xdmx;
+            let f: Vec<f64> = (0..2 * n).map(|i| -(dkx[i] - mode.omega_sq * dmx[i] - d_omega_sq * mode.mass_shape[i])).collect();
+            let mut y = joint_transpose(&self.chain, &f);
+            y[mode.pinned] = 0.0;
+            mode.factors.solve(&mut y);
+            let v = from_joint(&self.chain, &y);
+            let scale = -dot(&mode.mass_shape, &v) - 0.5 * xdmx;
+            for (i, (vi, xi)) in v.iter().zip(x).enumerate() {
+                shapes[(i, c)] = vi + scale * xi;
+            }
+            omega_sq.push(d_omega_sq);
+        }
+        ModeDerivative { omega_sq, shapes }
+    }
+}
+
+/// Interleaved joint variables `x = T⁻¹χ` of a shape `χ = (φ, θ)` (§S3: `w_i = Σ_{j≤i} l_j φ_j`).
+fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut x = vec![0.0; 2 * n];
+    for (i, wi) in chain.joint_deflection(&shape[..n]).into_iter().enumerate() {
+        x[w(i)] = wi;
+        x[th(i)] = shape[n + i];
+    }
+    x
+}
+
+/// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
+fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut out = vec![0.0; 2 * n];
+    let mut inboard = 0.0;
+    for (i, s) in chain.segments.iter().enumerate() {
+        out[i] = (x[w(i)] - inboard) / s.length;
+        out[n + i] = x[th(i)];
+        inboard = x[w(i)];
+    }
+    out
+}
+
+/// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
+fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut out = vec![0.0; 2 * n];
+    for (i, s) in chain.segments.iter().enumerate() {
+        let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
+        out[w(i)] = g[i] / s.length - outboard;
+        out[th(i)] = g[n + i];
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::structure::{JointBody, Segment};
+
+    /// A non-uniform chain with an offset joint body, moved by `p` in one of its data.
+    fn chain(field: usize, p: f64) -> BarChain {
+        let n = 12;
+        let on = |f: usize| if field == f { p } else { 0.0 };
+        let segments = (0..n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                let s = [1.0 + on(0), 1.0 + on(1), 1.0 + on(2), 1.0 + on(3)];
+                Segment {
+                    length: 0.25,
+                    y_mid: 0.25 * (i as f64 + 0.5),
+                    mass: s[2] * (3.0 - t),
+                    inertia: s[3] * (0.2 + 0.1 * t),
+                    x_cg: 0.05 + 0.02 * t + on(4),
+                    x_ea_fraction: 0.4,
+                    bending_spring: s[0] * 4e3 * (2.0 - t),
+                    torsion_spring: s[1] * 9e2 * (1.5 - t * t),
+                }
+            })
+            .collect();
+        let body = JointBody { joint: 7, mass: 0.7 * (1.0 + on(5)), inertia: 0.05, x: 0.1 + on(6) };
+        BarChain { segments, bodies: vec![body] }
+    }
+
+    fn rough(size: usize) -> Vec<f64> {
+        (0..size).map(|i| ((i * 7 + 3) as f64 * 0.61).sin()).collect()
+    }
+
+    fn times(a: &Band, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; x.len()];
+        a.mul(x, &mut y);
+        y
+    }
+
+    fn max_abs(v: &[f64]) -> f64 {
+        v.iter().fold(0.0, |a, x| a.max(x.abs()))
+    }
+
+    #[test]
+    fn mass_operator_equals_the_assembled_joint_variable_mass() {
+        // Tᵀ M T y (bar-angle operator) against the banded joint-variable assembly M_w y.
+        let c = chain(0, 0.0);
+        let y = rough(2 * c.len());
+        let got = joint_transpose(&c, &mass_times(&c, &from_joint(&c, &y)));
+        let want = times(&assemble(&c).1, &y);
+        let err = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / max_abs(&want);
+        assert!(err < 1e-13, "mass operator vs assembly: {err:e}");
+    }
+
+    #[test]
+    fn pencil_derivatives_equal_differences_of_the_assembled_matrices() {
+        // dK (spring derivatives) and dM (mass operator at p ± h) against central differences of
+        // the banded K_w, M_w at a 100× larger step (exact: K, M are linear in the springs,
+        // masses and inertias, quadratic in the offsets), on a rough vector (no cancellation).
+        let (h, wide) = (1e-4, 1e-2);
+        for field in 0..7 {
+            let (plus, minus) = (chain(field, h), chain(field, -h));
+            let y = rough(2 * plus.len());
+            let x = from_joint(&chain(field, 0.0), &y);
+            let dk = joint_transpose(&plus, &stiffness_derivative_times(&plus, &minus, h, &x).0);
+            let dm: Vec<f64> = mass_times(&plus, &x).iter().zip(mass_times(&minus, &x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let dm = joint_transpose(&plus, &dm);
+            let ((kp, mp), (km, mm)) = (assemble(&chain(field, wide)), assemble(&chain(field, -wide)));
+            for (got, a, b, what) in [(&dk, &kp, &km, "dK"), (&dm, &mp, &mm, "dM")] {
+                let want: Vec<f64> = times(a, &y).iter().zip(times(b, &y)).map(|(p, m)| (p - m) / (2.0 * wide)).collect();
+                let scale = max_abs(&want).max(1e-12 * max_abs(&times(a, &y)));
+                let err = got.iter().zip(&want).map(|(g, w)| (g - w).abs()).fold(0.0, f64::max) / scale;
+                assert!(err < 1e-9, "field {field} {what}: {err:e}");
+            }
+        }
+    }
+}

@@ -214,3 +214,19 @@ fn packed_model_layout_matches_the_wgsl_struct() {
     }
     assert!(wgsl.contains(&format!("const OSCILLATORY_FRACTION: f32 = {OSCILLATORY_FRACTION:e};")));
 }
+
+#[test]
+fn screen_until_stops_after_the_first_stopping_point_and_resumes_to_the_full_screen() {
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let model = synthetic::wing(&mut rng, 3);
+    let speeds = synthetic::speeds(300.0, 30);
+    let scaled = ScaledModel::new(&model, Flow::Unsteady).unwrap();
+    let full = scaled.screen(&speeds);
+    let stop_at = 11;
+    let mut points = Vec::new();
+    let done = scaled.screen_until(&speeds, &mut points, |p| *p == full[stop_at]);
+    assert_eq!(done, stop_at + 1);
+    let rest = scaled.screen_until(&speeds[done..], &mut points, |_| false);
+    assert_eq!(rest, speeds.len() - done);
+    assert_eq!(points, full);
+}

@@ -5,6 +5,7 @@ mod common;
 use barchain::aero::StripTheory;
 use barchain::flutter::{analyse, Method};
 use barchain::sweep::engine::{design_case, Evaluator};
+use barchain::sweep::screen::screen_cpu;
 use barchain::sweep::{Designs, SweepSpec};
 use barchain::Wing;
 use std::path::{Path, PathBuf};
@@ -128,4 +129,31 @@ fn a_spec_axis_that_is_not_a_case_field_is_refused_with_exit_2() {
     let out = barchain(&["sweep", spec.to_str().unwrap(), "--quiet", "--out", dir.path().join("o.csv").to_str().unwrap()], &[]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("structure.EIx"));
+}
+
+#[test]
+fn row_margin_equals_the_full_screen_below_onset_and_divergence() {
+    // The CPU screen stops at its first suspicious point and carries on only below the core's
+    // limit (sweep::screened): the row's margin must be exactly the least damping ratio of the
+    // complete screen below the first onset and divergence, and a screen-only row's over every
+    // speed below divergence.
+    for name in ["goland_doe.toml", "loring_density_modulus.toml"] {
+        let (spec, case, designs) = load(name);
+        let speeds = spec.speeds().speeds_m_s();
+        let evaluator = Evaluator::new(&spec, case, &designs).expect("evaluator");
+        let sample: Vec<usize> = (0..designs.len()).step_by(designs.len() / 12).collect();
+        let rows = evaluator.evaluate_cpu(&sample).expect("rows");
+        for (row, &i) in rows.iter().zip(&sample) {
+            let model = evaluator.model(i).expect("model");
+            let points = screen_cpu(&model, Method::Ss.flow(), &speeds);
+            let limit = row.flutter_speed_m_s.into_iter().chain(row.divergence_speed_m_s).fold(f64::INFINITY, f64::min);
+            let want = speeds
+                .iter()
+                .zip(&points)
+                .filter(|(&u, p)| u < limit && p.min_damping_ratio.is_finite())
+                .map(|(_, p)| p.min_damping_ratio)
+                .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))));
+            assert_eq!(row.subcritical_damping_ratio, want, "{name} design {i}");
+        }
+    }
 }

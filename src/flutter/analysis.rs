@@ -130,16 +130,23 @@ impl Stability {
     /// ratio there)` pairs: the least ratio below the first onset and below divergence; `None`
     /// when unstable at the first speed or when no pair lies below.
     pub fn margin_from(&self, samples: impl IntoIterator<Item = (f64, f64)>) -> Option<f64> {
-        if self.unstable_at_start.is_some() {
-            return None;
-        }
-        let onset = self.crossings.iter().find(|c| c.kind == CrossingKind::Onset).map(|c| c.speed_m_s);
-        let limit = onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min);
+        let limit = self.margin_limit_m_s()?;
         samples
             .into_iter()
             .filter(|(u, z)| *u < limit && z.is_finite())
             .map(|(_, z)| z)
             .fold(None, |acc: Option<f64>, z| Some(acc.map_or(z, |a| a.min(z))))
+    }
+
+    /// The speed [m/s] below which [`Stability::margin_from`] takes its samples: the first onset
+    /// or divergence, whichever is lower (`∞` when neither); `None` when unstable at the first
+    /// speed (no margin).
+    pub fn margin_limit_m_s(&self) -> Option<f64> {
+        if self.unstable_at_start.is_some() {
+            return None;
+        }
+        let onset = self.crossings.iter().find(|c| c.kind == CrossingKind::Onset).map(|c| c.speed_m_s);
+        Some(onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min))
     }
 }
 

@@ -7,6 +7,7 @@
 use super::dataset::{Backend, DesignResult, Flag};
 use super::designs::Designs;
 use super::screen::{self, ScreenPoint};
+use super::screened::{suspicious, Screened};
 use super::spec::{FlowModel, SweepSpec};
 use super::SweepError;
 use crate::aero::{modal_model, Scaling, StripTheory};
@@ -170,9 +171,14 @@ impl<'a> Evaluator<'a> {
     fn screen_cpu(&self, model: &ModalModel) -> Vec<ScreenPoint> {
         let started = Instant::now();
         let points = screen::screen_cpu(model, self.flow(), &self.speeds);
-        PhaseTimes::add(&self.times.screen_ns, started);
-        self.times.screen_eigenproblems.fetch_add(points.len() as u64, Ordering::Relaxed);
+        self.screened(started, points.len());
         points
+    }
+
+    /// Counts `eigenproblems` screen solves, begun at `started`.
+    fn screened(&self, started: Instant, eigenproblems: usize) {
+        PhaseTimes::add(&self.times.screen_ns, started);
+        self.times.screen_eigenproblems.fetch_add(eigenproblems as u64, Ordering::Relaxed);
     }
 
     /// The airload the screen and the core solve.
@@ -186,8 +192,10 @@ impl<'a> Evaluator<'a> {
             .par_iter()
             .map(|&i| {
                 let model = self.model(i)?;
-                let points = self.screen_cpu(&model);
-                self.finish(i, &model, &points, Backend::Cpu)
+                let started = Instant::now();
+                let screened = Screened::until_suspicious(&model, self.flow(), &self.speeds);
+                self.screened(started, screened.points.len());
+                self.finish(i, &model, screened, Backend::Cpu)
             })
             .collect()
     }
@@ -212,15 +220,16 @@ impl<'a> Evaluator<'a> {
             .par_iter()
             .zip(models.par_iter())
             .zip(points.par_chunks(per_design))
-            .map(|((&i, model), design_points)| self.finish(i, model, design_points, Backend::Gpu))
+            .map(|((&i, model), design_points)| self.finish(i, model, Screened::all(design_points.to_vec()), Backend::Gpu))
             .collect()
     }
 
     /// Turn one design's screen into a dataset row: designs the screen cannot clear are
-    /// analysed by the stability core on the sweep's speeds.
-    pub fn finish(&self, index: usize, model: &ModalModel, points: &[ScreenPoint], backend: Backend) -> Result<DesignResult, SweepError> {
+    /// analysed by the stability core on the sweep's speeds (a CPU screen that stopped at its
+    /// first suspicious point is carried on below the core's margin limit, [`Screened`]).
+    pub fn finish(&self, index: usize, model: &ModalModel, mut screened: Screened, backend: Backend) -> Result<DesignResult, SweepError> {
         let divergence = divergence_speed(model).map_err(|e| design_error(index, e.into()))?;
-        let mut summary = summarise(points, &self.speeds, divergence);
+        let mut summary = summarise(&screened.points, &self.speeds, divergence);
         let mut flags = Vec::new();
         if summary.unconverged && backend == Backend::Gpu {
             // A GPU point whose QR hit its cap: screen this design again in f64 on the CPU.
@@ -245,7 +254,13 @@ impl<'a> Evaluator<'a> {
             row.flags.push(Flag::Refined);
             fill_row(&mut row, &stability);
             // The margin on the swept speeds, from the screen's points (§F5 definition).
-            row.subcritical_damping_ratio = stability.margin_from(self.speeds.iter().zip(points).map(|(&u, p)| (u, p.min_damping_ratio)));
+            if let Some(limit) = stability.margin_limit_m_s() {
+                let started = Instant::now();
+                let more = screened.extend_below(&self.speeds, limit);
+                self.screened(started, more);
+            }
+            let points = self.speeds.iter().zip(&screened.points);
+            row.subcritical_damping_ratio = stability.margin_from(points.map(|(&u, p)| (u, p.min_damping_ratio)));
             point = CriticalPoint::of(&stability);
         }
         if !self.gradients.is_empty() {
@@ -351,7 +366,7 @@ fn summarise(points: &[ScreenPoint], speeds: &[f64], divergence_m_s: Option<f64>
     let mut s = Summary { suspicious: false, min_damping: None, unconverged: false };
     for (p, &u) in points.iter().zip(speeds) {
         s.unconverged |= !p.converged;
-        s.suspicious |= p.max_oscillatory_real >= 0.0 || p.min_damping_ratio < SCREEN_CLEAR_DAMPING_RATIO;
+        s.suspicious |= suspicious(p);
         if p.min_damping_ratio.is_finite() && divergence_m_s.is_none_or(|d| u < d) {
             s.min_damping = Some(s.min_damping.map_or(p.min_damping_ratio, |z: f64| z.min(p.min_damping_ratio)));
         }

@@ -17,6 +17,7 @@ pub mod merge;
 pub mod plot;
 pub mod run;
 pub mod screen;
+mod screened;
 pub mod slurm;
 pub mod spec;
 

@@ -262,23 +262,30 @@ impl ScaledModel {
 
     /// Screens every speed \[m/s\] (f64 kernel; one allocation for the whole list).
     pub fn screen(&self, speeds_m_s: &[f64]) -> Vec<ScreenPoint> {
+        let mut points = Vec::with_capacity(speeds_m_s.len());
+        self.screen_until(speeds_m_s, &mut points, |_| false);
+        points
+    }
+
+    /// Screens `speeds_m_s` in order, appending to `points`, and stops after the first point
+    /// for which `stop` holds; returns how many speeds were screened.
+    pub fn screen_until(&self, speeds_m_s: &[f64], points: &mut Vec<ScreenPoint>, mut stop: impl FnMut(&ScreenPoint) -> bool) -> usize {
         let size = self.state_size();
         let mut a = vec![0.0; size * size];
         let mut re = vec![0.0; size];
         let mut im = vec![0.0; size];
-        speeds_m_s
-            .iter()
-            .map(|&u| {
-                self.state_matrix_into(u, &mut a);
-                match eig::eigenvalues_in_place(&mut a, size, &mut re, &mut im) {
-                    Ok(_) => ScreenPoint::from_scaled_eigenvalues(
-                        re.iter().copied().zip(im.iter().copied()),
-                        self.omega_ref_rad_s,
-                    ),
-                    Err(_) => ScreenPoint::unconverged(),
-                }
-            })
-            .collect()
+        for (done, &u) in speeds_m_s.iter().enumerate() {
+            self.state_matrix_into(u, &mut a);
+            let point = match eig::eigenvalues_in_place(&mut a, size, &mut re, &mut im) {
+                Ok(_) => ScreenPoint::from_scaled_eigenvalues(re.iter().copied().zip(im.iter().copied()), self.omega_ref_rad_s),
+                Err(_) => ScreenPoint::unconverged(),
+            };
+            points.push(point);
+            if stop(&point) {
+                return done + 1;
+            }
+        }
+        speeds_m_s.len()
     }
 }
 

@@ -70,22 +70,51 @@ impl Band {
         Ok(self)
     }
 
-    /// Solve `LLᵀ x = b` in place with this Cholesky factor.
-    fn solve(&self, x: &mut [f64]) {
+    /// `Y = A X` for every column of `X` at once: each column gets exactly the operations of
+    /// [`Band::mul`], in the same order, interleaved row by row so the columns' dependency
+    /// chains overlap.
+    fn mul_block(&self, x: &DMatrix<f64>, y: &mut DMatrix<f64>) {
         let n = self.band.len();
+        let (x, y) = (x.as_slice(), y.as_mut_slice());
+        let columns = x.len() / n;
+        y.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..n {
-            let mut s = x[i];
-            for d in 1..HALF_BAND.min(i) + 1 {
-                s -= self.band[i][d] * x[i - d];
+            for c in (0..columns).map(|c| c * n) {
+                y[c + i] += self.band[i][0] * x[c + i];
             }
-            x[i] = s / self.band[i][0];
+            for d in 1..HALF_BAND.min(i) + 1 {
+                let a = self.band[i][d];
+                for c in (0..columns).map(|c| c * n) {
+                    y[c + i] += a * x[c + i - d];
+                    y[c + i - d] += a * x[c + i];
+                }
+            }
+        }
+    }
+
+    /// Solve `LLᵀ X = B` in place with this Cholesky factor, every column at once (interleaved
+    /// row by row: the divisions of one column's substitution chain overlap the others').
+    fn solve_block(&self, x: &mut DMatrix<f64>) {
+        let n = self.band.len();
+        let x = x.as_mut_slice();
+        let columns = x.len() / n;
+        for i in 0..n {
+            for c in (0..columns).map(|c| c * n) {
+                let mut s = x[c + i];
+                for d in 1..HALF_BAND.min(i) + 1 {
+                    s -= self.band[i][d] * x[c + i - d];
+                }
+                x[c + i] = s / self.band[i][0];
+            }
         }
         for i in (0..n).rev() {
-            let mut s = x[i];
-            for d in 1..HALF_BAND.min(n - 1 - i) + 1 {
-                s -= self.band[i + d][d] * x[i + d];
+            for c in (0..columns).map(|c| c * n) {
+                let mut s = x[c + i];
+                for d in 1..HALF_BAND.min(n - 1 - i) + 1 {
+                    s -= self.band[i + d][d] * x[c + i + d];
+                }
+                x[c + i] = s / self.band[i][0];
             }
-            x[i] = s / self.band[i][0];
         }
     }
 }
@@ -179,9 +208,7 @@ fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band) {
 /// `M X` column by column.
 fn band_times(m: &Band, x: &DMatrix<f64>) -> DMatrix<f64> {
     let mut out = DMatrix::zeros(x.nrows(), x.ncols());
-    for c in 0..x.ncols() {
-        m.mul(x.column(c).as_slice(), out.column_mut(c).as_mut_slice());
-    }
+    m.mul_block(x, &mut out);
     out
 }
 
@@ -238,14 +265,12 @@ pub fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix
         smooth + rough
     });
     let mut previous = vec![f64::INFINITY; count];
-    let mut tmp = vec![0.0; size];
+    let mut y = DMatrix::zeros(size, block);
     for _ in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
-        for c in 0..block {
-            m.mul(x.column(c).as_slice(), &mut tmp);
-            factor.solve(&mut tmp);
-            x.column_mut(c).copy_from_slice(&tmp);
-        }
+        m.mul_block(&x, &mut y);
+        factor.solve_block(&mut y);
+        std::mem::swap(&mut x, &mut y);
         m_orthonormalise(&mut x, &m);
         // YᵀKY = (GY)ᵀ(GY) from the spring deformations: summing squares avoids the
         // cancellation of xᵀKx with the huge entries of K in joint variables (§S4 conditioning).

@@ -175,13 +175,14 @@ fn start_vector(n: usize, start: usize) -> DVector<Complex<f64>> {
 
 /// Scales `v` so that its largest-modulus component is real and positive.
 fn fix_phase(v: DVector<Complex<f64>>) -> DVector<Complex<f64>> {
-    let mut big = Complex::new(0.0, 0.0);
+    let (mut big, mut big_norm) = (Complex::new(0.0, 0.0), 0.0);
     for z in v.iter() {
-        if z.norm() > big.norm() {
-            big = *z;
+        let norm = z.norm();
+        if norm > big_norm {
+            (big, big_norm) = (*z, norm);
         }
     }
-    let phase = big.conj() / big.norm();
+    let phase = big.conj() / big_norm;
     v * phase
 }
 

@@ -70,53 +70,77 @@ impl Band {
         Ok(self)
     }
 
-    /// `Y = A X` for every column of `X` at once: each column gets exactly the operations of
-    /// [`Band::mul`], in the same order, interleaved row by row so the columns' dependency
-    /// chains overlap.
-    fn mul_block(&self, x: &DMatrix<f64>, y: &mut DMatrix<f64>) {
-        let n = self.band.len();
-        let (x, y) = (x.as_slice(), y.as_mut_slice());
-        let columns = x.len() / n;
+    /// `Y = A X` for a block `X` of `b` columns stored by rows (`x[i b + c] = X[i][c]`, and
+    /// `y` alike): each column gets exactly the operations of [`Band::mul`], in the same order;
+    /// row by row, the columns are adjacent, so they run in SIMD lanes.
+    fn mul_rows(&self, x: &[f64], y: &mut [f64], b: usize) {
+        match b {
+            5 => self.mul_rows_fixed::<5>(x, y, b),
+            9 => self.mul_rows_fixed::<9>(x, y, b),
+            _ => self.mul_rows_fixed::<0>(x, y, b),
+        }
+    }
+
+    /// [`Band::mul_rows`] with the block width `B` fixed at compile time (the 3- and 6-mode
+    /// blocks), or `B = 0` and the width `b_dyn`.
+    #[inline(always)]
+    fn mul_rows_fixed<const B: usize>(&self, x: &[f64], y: &mut [f64], b_dyn: usize) {
+        let b = if B == 0 { b_dyn } else { B };
         y.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..n {
-            for c in (0..columns).map(|c| c * n) {
-                y[c + i] += self.band[i][0] * x[c + i];
-            }
+        for (i, band) in self.band.iter().enumerate() {
+            let (done, rest) = y.split_at_mut(i * b);
+            let (yi, xi) = (&mut rest[..b], &x[i * b..(i + 1) * b]);
+            yi.iter_mut().zip(xi).for_each(|(y, x)| *y += band[0] * x);
             for d in 1..HALF_BAND.min(i) + 1 {
-                let a = self.band[i][d];
-                for c in (0..columns).map(|c| c * n) {
-                    y[c + i] += a * x[c + i - d];
-                    y[c + i - d] += a * x[c + i];
+                let (a, xd, yd) = (band[d], &x[(i - d) * b..(i - d + 1) * b], &mut done[(i - d) * b..(i - d + 1) * b]);
+                for c in 0..b {
+                    yi[c] += a * xd[c];
+                    yd[c] += a * xi[c];
                 }
             }
         }
     }
 
-    /// Solve `LLᵀ X = B` in place with this Cholesky factor, every column at once (interleaved
-    /// row by row: the divisions of one column's substitution chain overlap the others').
-    fn solve_block(&self, x: &mut DMatrix<f64>) {
-        let n = self.band.len();
-        let x = x.as_mut_slice();
-        let columns = x.len() / n;
-        for i in 0..n {
-            for c in (0..columns).map(|c| c * n) {
-                let mut s = x[c + i];
-                for d in 1..HALF_BAND.min(i) + 1 {
-                    s -= self.band[i][d] * x[c + i - d];
-                }
-                x[c + i] = s / self.band[i][0];
-            }
-        }
-        for i in (0..n).rev() {
-            for c in (0..columns).map(|c| c * n) {
-                let mut s = x[c + i];
-                for d in 1..HALF_BAND.min(n - 1 - i) + 1 {
-                    s -= self.band[i + d][d] * x[c + i + d];
-                }
-                x[c + i] = s / self.band[i][0];
-            }
+    /// Solve `LLᵀ X = B` in place with this Cholesky factor for a block stored by rows (as in
+    /// [`Band::mul_rows`]): per column the substitutions of a single right-hand side, in the
+    /// same order, the columns side by side.
+    fn solve_rows(&self, x: &mut [f64], b: usize) {
+        match b {
+            5 => self.solve_rows_fixed::<5>(x, b),
+            9 => self.solve_rows_fixed::<9>(x, b),
+            _ => self.solve_rows_fixed::<0>(x, b),
         }
     }
+
+    /// [`Band::solve_rows`] with the block width fixed as in [`Band::mul_rows_fixed`].
+    #[inline(always)]
+    fn solve_rows_fixed<const B: usize>(&self, x: &mut [f64], b_dyn: usize) {
+        let b = if B == 0 { b_dyn } else { B };
+        let n = self.band.len();
+        for i in 0..n {
+            let (done, rest) = x.split_at_mut(i * b);
+            let xi = &mut rest[..b];
+            for d in 1..HALF_BAND.min(i) + 1 {
+                let (a, xd) = (self.band[i][d], &done[(i - d) * b..(i - d + 1) * b]);
+                xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
+            }
+            xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
+        }
+        for i in (0..n).rev() {
+            let (head, later) = x.split_at_mut((i + 1) * b);
+            let xi = &mut head[i * b..];
+            for d in 1..HALF_BAND.min(n - 1 - i) + 1 {
+                let (a, xd) = (self.band[i + d][d], &later[(d - 1) * b..d * b]);
+                xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
+            }
+            xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
+        }
+    }
+}
+
+/// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
+fn by_rows(x: &DMatrix<f64>) -> Vec<f64> {
+    x.transpose().as_slice().to_vec()
 }
 
 /// Interleaved index of `w_i` and `θ_i`.
@@ -207,9 +231,9 @@ fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band) {
 
 /// `M X` column by column.
 fn band_times(m: &Band, x: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut out = DMatrix::zeros(x.nrows(), x.ncols());
-    m.mul_block(x, &mut out);
-    out
+    let mut out = vec![0.0; x.len()];
+    m.mul_rows(&by_rows(x), &mut out, x.ncols());
+    DMatrix::from_row_slice(x.nrows(), x.ncols(), &out)
 }
 
 /// Classical Gram–Schmidt in the `M` inner product, each column twice; a column that
@@ -265,12 +289,12 @@ pub fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix
         smooth + rough
     });
     let mut previous = vec![f64::INFINITY; count];
-    let mut y = DMatrix::zeros(size, block);
+    let mut y = vec![0.0; size * block];
     for _ in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
-        m.mul_block(&x, &mut y);
-        factor.solve_block(&mut y);
-        std::mem::swap(&mut x, &mut y);
+        m.mul_rows(&by_rows(&x), &mut y, block);
+        factor.solve_rows(&mut y, block);
+        x = DMatrix::from_row_slice(size, block, &y);
         m_orthonormalise(&mut x, &m);
         // YᵀKY = (GY)ᵀ(GY) from the spring deformations: summing squares avoids the
         // cancellation of xᵀKx with the huge entries of K in joint variables (§S4 conditioning).

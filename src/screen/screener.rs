@@ -68,6 +68,13 @@ pub trait Screener: Sync {
     fn adapter(&self) -> Option<String> {
         None
     }
+
+    /// Whether this screen runs one design at a time, so that the sweep may stop a design's
+    /// screen at its first suspicious point and screen on only the speeds its row uses
+    /// (`sweep::Screened`); a batched device screen (the GPU) screens every speed at once.
+    fn per_design(&self) -> bool {
+        false
+    }
 }
 
 /// The f64 CPU screen ([`screen_cpu`] per model, models in parallel).
@@ -81,5 +88,9 @@ impl Screener for CpuScreener {
 
     fn backend(&self) -> Backend {
         Backend::Cpu
+    }
+
+    fn per_design(&self) -> bool {
+        true
     }
 }

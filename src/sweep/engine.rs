@@ -6,8 +6,9 @@
 
 use super::dataset::{DesignResult, Flag};
 use super::designs::Designs;
-use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
+use super::screened::{suspicious, Screened};
 use super::spec::SweepSpec;
+use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
 use super::SweepError;
 use crate::aero::{Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
@@ -177,9 +178,14 @@ impl<'a> Evaluator<'a> {
                 device => device.to_string(),
             },
         })?;
-        PhaseTimes::add(&self.times.screen_ns, started);
-        self.times.screen_eigenproblems.fetch_add(points.len() as u64, Ordering::Relaxed);
+        self.screened(started, points.len());
         Ok(points)
+    }
+
+    /// Counts `eigenproblems` screen solves, begun at `started`.
+    fn screened(&self, started: Instant, eigenproblems: usize) {
+        PhaseTimes::add(&self.times.screen_ns, started);
+        self.times.screen_eigenproblems.fetch_add(eigenproblems as u64, Ordering::Relaxed);
     }
 
     /// The airload the screen and the core solve.
@@ -187,9 +193,23 @@ impl<'a> Evaluator<'a> {
         self.method.flow()
     }
 
-    /// Evaluate a chunk of designs: models on the CPU (rayon), every (design, speed) screened
-    /// in one batch by `screener` (f64 CPU or f32 GPU), then the f64 stability core.
+    /// Evaluate a chunk of designs: models on the CPU (rayon), then the screen, then the f64
+    /// stability core. A per-design screen ([`Screener::per_design`], the CPU) runs with each
+    /// design and stops at its first suspicious point ([`Screened`]); a batched one (the GPU)
+    /// screens every (design, speed) of the chunk at once.
     pub fn evaluate(&self, indices: &[usize], screener: &dyn Screener) -> Result<Vec<DesignResult>, SweepError> {
+        if screener.per_design() {
+            return indices
+                .par_iter()
+                .map(|&i| {
+                    let model = self.model(i)?;
+                    let started = Instant::now();
+                    let screened = Screened::until_suspicious(&model, self.flow(), &self.speeds);
+                    self.screened(started, screened.points.len());
+                    self.finish(i, &model, screened, screener.backend())
+                })
+                .collect();
+        }
         let models: Vec<ModalModel> = indices.par_iter().map(|&i| self.model(i)).collect::<Result<_, _>>()?;
         let points = self.screen(screener, indices, &models)?;
         let per_design = self.speeds.len();
@@ -197,21 +217,22 @@ impl<'a> Evaluator<'a> {
             .par_iter()
             .zip(models.par_iter())
             .zip(points.par_chunks(per_design))
-            .map(|((&i, model), design_points)| self.finish(i, model, design_points, screener.backend()))
+            .map(|((&i, model), design_points)| self.finish(i, model, Screened::all(design_points.to_vec()), screener.backend()))
             .collect()
     }
 
     /// Turn one design's screen into a dataset row: designs the screen cannot clear are
-    /// analysed by the stability core on the sweep's speeds.
-    pub fn finish(&self, index: usize, model: &ModalModel, points: &[ScreenPoint], backend: Backend) -> Result<DesignResult, SweepError> {
+    /// analysed by the stability core on the sweep's speeds (a CPU screen that stopped at its
+    /// first suspicious point is carried on below the core's margin limit, [`Screened`]).
+    pub fn finish(&self, index: usize, model: &ModalModel, mut screened: Screened, backend: Backend) -> Result<DesignResult, SweepError> {
         let divergence = divergence_speed(model).map_err(|e| design_error(index, e.into()))?;
-        let mut summary = summarise(points, &self.speeds, divergence);
+        let mut summary = summarise(&screened.points, &self.speeds, divergence);
         let mut flags = Vec::new();
         if summary.unconverged && backend == Backend::Gpu {
             // A GPU point whose QR hit its cap: screen this design again in f64 on the CPU.
             flags.push(Flag::GpuUnconverged);
-            let points = self.screen(&CpuScreener, &[index], std::slice::from_ref(model))?;
-            summary = summarise(&points, &self.speeds, divergence);
+            screened = Screened::all(self.screen(&CpuScreener, &[index], std::slice::from_ref(model))?);
+            summary = summarise(&screened.points, &self.speeds, divergence);
         }
         let mut row = DesignResult {
             divergence_speed_m_s: divergence,
@@ -231,7 +252,13 @@ impl<'a> Evaluator<'a> {
             row.flags.push(Flag::Refined);
             fill_row(&mut row, &stability);
             // The margin on the swept speeds, from the screen's points (§F5 definition).
-            row.subcritical_damping_ratio = stability.margin_from(self.speeds.iter().zip(points).map(|(&u, p)| (u, p.min_damping_ratio)));
+            if let Some(limit) = stability.margin_limit_m_s() {
+                let started = Instant::now();
+                let more = screened.extend_below(&self.speeds, limit);
+                self.screened(started, more);
+            }
+            let points = self.speeds.iter().zip(&screened.points);
+            row.subcritical_damping_ratio = stability.margin_from(points.map(|(&u, p)| (u, p.min_damping_ratio)));
             point = CriticalPoint::of(&stability);
         }
         if !self.gradients.is_empty() {
@@ -337,7 +364,7 @@ fn summarise(points: &[ScreenPoint], speeds: &[f64], divergence_m_s: Option<f64>
     let mut s = Summary { suspicious: false, min_damping: None, unconverged: false };
     for (p, &u) in points.iter().zip(speeds) {
         s.unconverged |= !p.converged;
-        s.suspicious |= p.max_oscillatory_real >= 0.0 || p.min_damping_ratio < SCREEN_CLEAR_DAMPING_RATIO;
+        s.suspicious |= suspicious(p);
         if p.min_damping_ratio.is_finite() && divergence_m_s.is_none_or(|d| u < d) {
             s.min_damping = Some(s.min_damping.map_or(p.min_damping_ratio, |z: f64| z.min(p.min_damping_ratio)));
         }

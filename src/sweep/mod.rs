@@ -19,6 +19,7 @@ pub mod manifest;
 pub mod merge;
 pub mod run;
 pub mod shard;
+mod screened;
 pub mod slurm;
 pub mod spec;
 

@@ -4,7 +4,7 @@
 use barchain::aero::StripTheory;
 use barchain::case::Case;
 use barchain::flutter::{analyse, Method};
-use barchain::Wing;
+use barchain::WingModel;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
 
@@ -12,10 +12,10 @@ fn full_analysis(c: &mut Criterion) {
     let case = Case::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml"))).expect("case");
     let speeds: Vec<f64> = (1..=300).map(f64::from).collect();
     let mut group = c.benchmark_group("flutter_goland_n200");
-    for (name, method) in [("modes+pk", Method::Pk), ("modes+lag_state", Method::Ss)] {
+    for (name, method) in [("modes+pk", Method::Pk), ("modes+lag_state", Method::LagStateP)] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                let wing = Wing::build(&case, StripTheory::Sst).expect("wing");
+                let wing = WingModel::build(&case, StripTheory::Sst).expect("wing");
                 analyse(&wing.model, method, &speeds).expect("analysis")
             })
         });

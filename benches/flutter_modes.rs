@@ -6,7 +6,7 @@
 use barchain::aero::StripTheory;
 use barchain::case::Case;
 use barchain::flutter::{analyse, Method};
-use barchain::Wing;
+use barchain::WingModel;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::path::Path;
 use std::time::Duration;
@@ -18,8 +18,8 @@ fn modes_growth(c: &mut Criterion) {
     for modes in [3, 6, 10, 20] {
         let mut case = Case::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml"))).expect("case");
         case.analysis.modes = modes;
-        let wing = Wing::build(&case, StripTheory::Sst).expect("wing");
-        for (name, method) in [("pk", Method::Pk), ("lag_state", Method::Ss)] {
+        let wing = WingModel::build(&case, StripTheory::Sst).expect("wing");
+        for (name, method) in [("pk", Method::Pk), ("lag_state", Method::LagStateP)] {
             group.bench_with_input(BenchmarkId::new(name, modes), &method, |b, &method| {
                 b.iter(|| analyse(&wing.model, method, &speeds).expect("analysis"))
             });

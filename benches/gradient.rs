@@ -6,7 +6,7 @@ use barchain::aero::StripTheory;
 use barchain::case::Case;
 use barchain::flutter::{analyse, Method};
 use barchain::gradient::{gradients, Parameter};
-use barchain::Wing;
+use barchain::WingModel;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::Path;
 
@@ -19,13 +19,13 @@ fn analysis_with_gradients(c: &mut Criterion) {
     let mut group = c.benchmark_group("gradient_goland_n200_pk");
     group.bench_function("analysis", |b| {
         b.iter(|| {
-            let wing = Wing::build(&case, StripTheory::Sst).expect("wing");
+            let wing = WingModel::build(&case, StripTheory::Sst).expect("wing");
             analyse(&wing.model, Method::Pk, &speeds).expect("analysis")
         })
     });
     group.bench_function("analysis+6_gradients", |b| {
         b.iter(|| {
-            let wing = Wing::build(&case, StripTheory::Sst).expect("wing");
+            let wing = WingModel::build(&case, StripTheory::Sst).expect("wing");
             let r = analyse(&wing.model, Method::Pk, &speeds).expect("analysis");
             gradients(&wing, StripTheory::Sst, Method::Pk, &r, &parameters).expect("gradients")
         })

@@ -23,7 +23,7 @@ pub mod sweep;
 pub mod wing;
 
 pub use error::{ensure_finite, Error};
-pub use wing::Wing;
+pub use wing::WingModel;
 
 /// The crate version printed in every JSON output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -11,9 +11,9 @@ use crate::{report, Error};
 pub fn method_for(method: Option<Method>, flow: Flow) -> Result<Method, Error> {
     match (method, flow) {
         (None | Some(Method::Pk), Flow::Unsteady) => Ok(Method::Pk),
-        (None | Some(Method::P), Flow::Squ) => Ok(Method::P),
-        (Some(Method::Ss), Flow::Unsteady) => Ok(Method::Ss),
-        (Some(Method::P), Flow::Unsteady) => Err(Error::Invalid(
+        (None | Some(Method::SquP), Flow::Squ) => Ok(Method::SquP),
+        (Some(Method::LagStateP), Flow::Unsteady) => Ok(Method::LagStateP),
+        (Some(Method::SquP), Flow::Unsteady) => Err(Error::Invalid(
             "--method p is the SQU p method: use --flow squ, or --method ss for the unsteady lag-state p method".into(),
         )),
         (Some(_), Flow::Squ) => Err(Error::Invalid("--flow squ is solved by --method p only".into())),

@@ -15,7 +15,7 @@ pub fn modal_model(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scali
 
 /// A wing ready for stability analysis.
 #[derive(Clone, Debug)]
-pub struct Wing {
+pub struct WingModel {
     /// The case it came from.
     pub case: Case,
     /// Its bar chain.
@@ -28,29 +28,29 @@ pub struct Wing {
     pub model: ModalModel,
 }
 
-impl Wing {
+impl WingModel {
     /// Discretise, extract `case.analysis.modes` modes (banded solver) and build the modal
     /// model for a strip theory.
-    pub fn build(case: &Case, theory: StripTheory) -> Result<Wing, Error> {
-        Wing::assemble(case, theory, None, None)
+    pub fn build(case: &Case, theory: StripTheory) -> Result<WingModel, Error> {
+        WingModel::assemble(case, theory, None, None)
     }
 
-    /// The wing of a nearby `case` (a perturbed design, theory.md §G2): like [`Wing::build`], but
+    /// The wing of a nearby `case` (a perturbed design, theory.md §G2): like [`WingModel::build`], but
     /// the modes of `self` are reused when the bar chain is unchanged (aero and density fields)
     /// and otherwise continued from them ([`Modes::near`], smooth in the design), and the 3-D
     /// scaling is reused when the planform, aero options and strips are unchanged.
     /// `theory` must be the one `self` was built with.
-    pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<Wing, Error> {
-        Wing::assemble(case, theory, Some(self), None)
+    pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<WingModel, Error> {
+        WingModel::assemble(case, theory, Some(self), None)
     }
 
-    /// [`Wing::rebuild`] with the modes of the nearby `case` given (continued along their
+    /// [`WingModel::rebuild`] with the modes of the nearby `case` given (continued along their
     /// derivatives, theory.md §G5) instead of solved.
-    pub fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<Wing, Error> {
-        Wing::assemble(case, theory, Some(self), Some(modes))
+    pub fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<WingModel, Error> {
+        WingModel::assemble(case, theory, Some(self), Some(modes))
     }
 
-    fn assemble(case: &Case, theory: StripTheory, near: Option<&Wing>, given: Option<Modes>) -> Result<Wing, Error> {
+    fn assemble(case: &Case, theory: StripTheory, near: Option<&WingModel>, given: Option<Modes>) -> Result<WingModel, Error> {
         let chain = BarChain::from_case(case, case.analysis.segments);
         let count = case.analysis.modes;
         let modes = match (given, near) {
@@ -60,12 +60,12 @@ impl Wing {
             _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
         };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
-        let same_strips = |w: &Wing| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());
+        let same_strips = |w: &WingModel| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());
         let scaling = match near {
             Some(w) if w.case.wing == case.wing && w.case.aero == case.aero && same_strips(w) => w.scaling.clone(),
             _ => Scaling::for_case(case, theory, &y_mid)?,
         };
         let model = modal_model(case, &chain, &modes, &scaling);
-        Ok(Wing { case: case.clone(), chain, modes, scaling, model })
+        Ok(WingModel { case: case.clone(), chain, modes, scaling, model })
     }
 }

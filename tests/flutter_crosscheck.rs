@@ -5,14 +5,14 @@
 mod common;
 use barchain::aero::StripTheory::{self, Mst, Sst, Tst};
 use barchain::flutter::{analyse, divergence_speed, state_eigenvalues, Flow, Method};
-use barchain::Wing;
+use barchain::WingModel;
 use common::{case, speeds};
 
 fn pk_vs_lag_state(name: &str, overrides: &[&str], theory: StripTheory, top: f64) {
-    let wing = Wing::build(&case(name, overrides), theory).expect("wing");
+    let wing = WingModel::build(&case(name, overrides), theory).expect("wing");
     let grid = speeds(1.0, top, 1.0);
     let pk = analyse(&wing.model, Method::Pk, &grid).expect("pk");
-    let ss = analyse(&wing.model, Method::Ss, &grid).expect("ss");
+    let ss = analyse(&wing.model, Method::LagStateP, &grid).expect("ss");
     let (a, b) = (pk.flutter().expect("pk flutter"), ss.flutter().expect("ss flutter"));
     let rel = (a.speed_m_s - b.speed_m_s).abs() / b.speed_m_s;
     println!("{name} {overrides:?} {theory:?}: p-k {} vs lag-state {} (rel {rel:.2e})", a.speed_m_s, b.speed_m_s);
@@ -56,7 +56,7 @@ fn pk_equals_lag_state_for_pazy_mst_swept() {
 }
 
 /// The real root of the SQU state matrix nearest zero, signed (§F2 p method, no pencil).
-fn real_root_nearest_zero(wing: &Wing, u: f64) -> f64 {
+fn real_root_nearest_zero(wing: &WingModel, u: f64) -> f64 {
     let scale = wing.model.frequencies_rad_s.iter().cloned().fold(1.0, f64::max);
     state_eigenvalues(&wing.model, Flow::Squ, u)
         .expect("roots")
@@ -68,7 +68,7 @@ fn real_root_nearest_zero(wing: &Wing, u: f64) -> f64 {
 }
 
 fn divergence_pencil_vs_scan(name: &str, theory: StripTheory) {
-    let wing = Wing::build(&case(name, &[]), theory).expect("wing");
+    let wing = WingModel::build(&case(name, &[]), theory).expect("wing");
     let exact = divergence_speed(&wing.model).expect("pencil").expect("divergence");
     // Bisection on the sign of the p method's real root, bracket ±2 % around the pencil value.
     let (mut lo, mut hi) = (0.98 * exact, 1.02 * exact);
@@ -103,7 +103,7 @@ fn divergence_pencil_equals_p_method_real_root_crossing_pazy_mst() {
 #[test]
 fn crossing_speed_is_independent_of_the_speed_grid() {
     // The refined crossing must not depend on where the grid brackets it (located to 1e-7 m/s).
-    let wing = Wing::build(&case("goland", &[]), Sst).expect("wing");
+    let wing = WingModel::build(&case("goland", &[]), Sst).expect("wing");
     let coarse = analyse(&wing.model, Method::Pk, &speeds(5.0, 300.0, 5.0)).expect("coarse");
     let fine = analyse(&wing.model, Method::Pk, &speeds(1.0, 300.0, 0.5)).expect("fine");
     let (a, b) = (coarse.flutter().expect("f").speed_m_s, fine.flutter().expect("f").speed_m_s);

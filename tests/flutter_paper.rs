@@ -5,7 +5,7 @@
 
 mod common;
 use barchain::aero::StripTheory::{Mst, Sst, Tst};
-use barchain::flutter::{CrossingKind, Method::{Pk, P}};
+use barchain::flutter::{CrossingKind, Method::{Pk, SquP}};
 use common::{assert_close, run};
 
 #[test]
@@ -27,7 +27,7 @@ fn v1_goland_classic_flutter_check_within_one_percent_of_137_2() {
 
 #[test]
 fn v1_goland_sst_squ_and_divergence_match_the_paper() {
-    let r = run("goland", &[], Sst, P, 300.0);
+    let r = run("goland", &[], Sst, SquP, 300.0);
     let f = r.flutter().expect("flutter");
     assert_close("V1 SQU speed", f.speed_m_s, 119.8, 0.01);
     assert_close("V1 SQU frequency", f.frequency_hz, 10.7, 0.02);
@@ -69,7 +69,7 @@ fn v4_loring_sst_matches_the_paper() {
     let f = pk.flutter().expect("flutter");
     assert_close("V4 p-k speed", f.speed_m_s, 91.5, 0.01);
     assert_close("V4 p-k frequency", f.frequency_hz, 9.35, 0.02);
-    let squ = run("loring", &[], Sst, P, 250.0);
+    let squ = run("loring", &[], Sst, SquP, 250.0);
     let f = squ.flutter().expect("flutter");
     assert_close("V4 SQU speed", f.speed_m_s, 79.6, 0.01);
     assert_close("V4 SQU frequency", f.frequency_hz, 11.3, 0.02);
@@ -87,7 +87,7 @@ fn v4_loring_bending_mode_is_reported_lost_after_flutter() {
 
 #[test]
 fn v5_loring_tst_squ_and_divergence_match_with_the_lattice_kappa() {
-    let r = run("loring", &[], Tst, P, 250.0);
+    let r = run("loring", &[], Tst, SquP, 250.0);
     let f = r.flutter().expect("flutter");
     assert_close("V5 SQU speed", f.speed_m_s, 90.1, 0.01);
     assert_close("V5 SQU frequency", f.frequency_hz, 10.8, 0.02);
@@ -118,7 +118,7 @@ fn v6_pazy_sst_pk_flutter_and_divergence() {
 
 #[test]
 fn v6_pazy_sst_squ_is_a_torsion_hump_with_onset_and_offset() {
-    let r = run("pazy", &[], Sst, P, 150.0);
+    let r = run("pazy", &[], Sst, SquP, 150.0);
     let f = r.flutter().cloned().expect("flutter");
     assert_close("V6 SQU speed", f.speed_m_s, 50.5, 0.01);
     assert_close("V6 SQU frequency", f.frequency_hz, 34.8, 0.02);
@@ -129,7 +129,7 @@ fn v6_pazy_sst_squ_is_a_torsion_hump_with_onset_and_offset() {
 
 #[test]
 fn v7_pazy_mst_squ_matches_the_paper() {
-    let r = run("pazy", &[], Mst, P, 150.0);
+    let r = run("pazy", &[], Mst, SquP, 150.0);
     let f = r.flutter().expect("flutter");
     assert_close("V7 SQU speed", f.speed_m_s, 60.7, 0.01);
     assert_close("V7 SQU frequency", f.frequency_hz, 34.6, 0.02);
@@ -148,7 +148,7 @@ fn v7_pazy_mst_pk_hump_within_two_percent() {
 fn v7_pazy_mst_divergence() {
     // Paper 104.5 m/s; barchain 106.19 m/s (+1.6 %) with the reconstructed κ(y) of §A3.1, whose
     // steady loading near the tip (κ(l) = K/2) is uncertain. Asserted within 2 %.
-    let r = run("pazy", &[], Mst, P, 150.0);
+    let r = run("pazy", &[], Mst, SquP, 150.0);
     assert_close("V7 divergence", r.divergence_m_s.expect("divergence"), 104.5, 0.02);
 }
 
@@ -162,7 +162,7 @@ fn v8_pazy_mst_swept_streamwise_root() {
     let pk = run("pazy", &set, Mst, Pk, 150.0).flutter().cloned().expect("flutter");
     assert_close("V8 p-k speed (barchain)", pk.speed_m_s, 89.54, 0.005);
     assert_close("V8 p-k frequency", pk.frequency_hz, 21.0, 0.07);
-    let squ = run("pazy", &set, Mst, P, 150.0).flutter().cloned().expect("flutter");
+    let squ = run("pazy", &set, Mst, SquP, 150.0).flutter().cloned().expect("flutter");
     assert_close("V8 SQU speed (barchain)", squ.speed_m_s, 88.31, 0.005);
     assert_close("V8 SQU frequency", squ.frequency_hz, 23.4, 0.02);
 }

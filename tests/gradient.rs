@@ -8,7 +8,7 @@ use barchain::structure::{BarChain, ModeSolver, Modes};
 use barchain::case::Case;
 use barchain::flutter::{analyse, Method};
 use barchain::gradient::{gradients, Parameter};
-use barchain::Wing;
+use barchain::WingModel;
 use common::{case, speeds};
 
 /// Flutter speed, flutter frequency and divergence speed of one whole analysis, with the modes
@@ -39,7 +39,7 @@ fn whole_difference(c: &Case, p: &Parameter, h: f64, theory: StripTheory, method
 /// far more accurate), then the gradient must match that extrapolation to `tol`.
 fn check(name: &str, overrides: &[&str], theory: StripTheory, method: Method, params: &[&str], tol: f64) {
     let c = case(name, overrides);
-    let wing = Wing::build(&c, theory).expect("wing builds");
+    let wing = WingModel::build(&c, theory).expect("wing builds");
     let base = outputs(&c, theory, method, 400.0);
     let top = (1.3 * base[0]).ceil();
     let stability = analyse(&wing.model, method, &speeds(1.0, top, 1.0)).expect("analysis runs");
@@ -86,19 +86,19 @@ fn goland_sst_pk_every_section_field_and_sweep() {
 
 #[test]
 fn goland_sst_squ_p_method() {
-    check("goland", &[], Sst, Method::P, &SECTION, 1e-4);
+    check("goland", &[], Sst, Method::SquP, &SECTION, 1e-4);
 }
 
 #[test]
 fn loring_tst_pk_and_lag_state() {
     check("loring", &[], Tst, Method::Pk, &SECTION[..4], 1e-4);
-    check("loring", &[], Tst, Method::Ss, &["structure.x_ea", "density"], 1e-4);
+    check("loring", &[], Tst, Method::LagStateP, &["structure.x_ea", "density"], 1e-4);
 }
 
 #[test]
 fn pazy_mst_squ_point_mass_and_sweep() {
     let params = ["structure.point_mass.0.mass", "structure.point_mass.0.inertia", "structure.GJ", "structure.x_cg", "density", "wing.sweep_deg"];
-    check("pazy", &[], Mst, Method::P, &params, 1e-4);
+    check("pazy", &[], Mst, Method::SquP, &params, 1e-4);
 }
 
 #[test]
@@ -111,7 +111,7 @@ fn random_designs_around_the_three_wings() {
     // Seeded draws of ±20 % stiffness/mass factors and ±0.02 chord CG shifts.
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
-    for (name, theory, method) in [("goland", Sst, Method::Ss), ("loring", Sst, Method::Pk), ("pazy", Mst, Method::P)] {
+    for (name, theory, method) in [("goland", Sst, Method::LagStateP), ("loring", Sst, Method::Pk), ("pazy", Mst, Method::SquP)] {
         let base = case(name, &[]);
         let s = base.section_at(0.0);
         let set = [
@@ -134,8 +134,8 @@ fn a_hump_appearing_is_flagged_not_differentiated() {
     // edge; on both sides the gradient must be flagged and null.
     let analysis = |x_cg: f64| {
         let c = case("pazy", &[&format!("structure.x_cg={x_cg}")]);
-        let wing = Wing::build(&c, Sst).expect("wing builds");
-        let r = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, 1.0)).expect("analysis runs");
+        let wing = WingModel::build(&c, Sst).expect("wing builds");
+        let r = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, 1.0)).expect("analysis runs");
         (wing, r)
     };
     let hump = |x: f64| analysis(x).1.flutter().is_some_and(|f| f.mode == "1T");
@@ -155,7 +155,7 @@ fn a_hump_appearing_is_flagged_not_differentiated() {
     for x in [with_hump, without] {
         let (wing, r) = analysis(x);
         let f = r.flutter().expect("flutters").clone();
-        let g = gradients(&wing, Sst, Method::P, &r, &params).expect("gradients");
+        let g = gradients(&wing, Sst, Method::SquP, &r, &params).expect("gradients");
         println!("x_cg = {x:.12}: flutter {:.4} m/s ({}), flags {:?}", f.speed_m_s, f.mode, g.nonsmooth);
         assert!(!g.nonsmooth.is_empty(), "x_cg = {x}: the hump edge must be flagged");
         assert_eq!(g.entries[0].1.flutter_speed_m_s, None, "no flutter-speed gradient at a flagged point");
@@ -170,7 +170,7 @@ fn a_hump_appearing_is_flagged_not_differentiated() {
 fn ambiguous_tracking_is_flagged() {
     // A Stability whose tracking was ambiguous: the gradient refuses the flutter derivatives.
     let c = case("goland", &[]);
-    let wing = Wing::build(&c, Sst).expect("wing builds");
+    let wing = WingModel::build(&c, Sst).expect("wing builds");
     let mut r = analyse(&wing.model, Method::Pk, &speeds(1.0, 200.0, 1.0)).expect("analysis runs");
     r.tracking_ambiguous = true;
     let g = gradients(&wing, Sst, Method::Pk, &r, &[Parameter::parse("structure.GJ", &c).unwrap()]).expect("gradients");
@@ -242,7 +242,7 @@ fn sweep_column_names_follow_the_contract() {
             "d_divergence_speed_m_s/d_structure.mass+structure.inertia",
         ]
     );
-    let wing = Wing::build(&c, Sst).expect("wing builds");
+    let wing = WingModel::build(&c, Sst).expect("wing builds");
     let r = analyse(&wing.model, Method::Pk, &speeds(1.0, 200.0, 1.0)).expect("analysis runs");
     let g = gradients(&wing, Sst, Method::Pk, &r, &params).expect("gradients");
     let row = g.row();
@@ -318,10 +318,10 @@ fn sweep_gradients_equal_single_analysis(name: &str, aero: &str, gradient_list: 
     let mut flagged = 0;
     for row in &rows {
         let c = barchain::sweep::engine::design_case(&base_case, &designs, row.design).unwrap();
-        let wing = Wing::build(&c, Sst).unwrap();
-        let stability = analyse(&wing.model, Method::Ss, &speeds(1.0, top, 0.5)).unwrap();
+        let wing = WingModel::build(&c, Sst).unwrap();
+        let stability = analyse(&wing.model, Method::LagStateP, &speeds(1.0, top, 0.5)).unwrap();
         let params: Vec<Parameter> = spec.gradients().iter().map(|p| Parameter::parse(p, &c).unwrap()).collect();
-        let want = gradients(&wing, Sst, Method::Ss, &stability, &params).unwrap();
+        let want = gradients(&wing, Sst, Method::LagStateP, &stability, &params).unwrap();
         assert_eq!(row.gradients.len(), 3 * params.len());
         let nonsmooth = row.flags.contains(&barchain::sweep::Flag::GradientNonsmooth);
         assert_eq!(nonsmooth, !want.nonsmooth.is_empty(), "design {}: {:?}", row.design, want.nonsmooth);

@@ -20,7 +20,7 @@ const MAX_LINES: usize = 400;
 /// Dependencies `(scope, from, to)` known to close a cycle and waiting for their fix, left out of
 /// the graph; each must still exist (the test fails once it is gone, so the entry goes too).
 /// - `wing → sweep`: the crate `Error` (today in `wing.rs`) wraps `SweepError` while the sweep
-///   builds `Wing`s and returns `Error`; issue 11 moves the errors (the CLI's error wraps both).
+///   builds `WingModel`s and returns `Error`; issue 11 moves the errors (the CLI's error wraps both).
 const PENDING: &[(&str, &str, &str)] = &[];
 
 type ModPath = Vec<String>;

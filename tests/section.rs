@@ -9,7 +9,7 @@ use barchain::flutter::{analyse, divergence_speed, Method};
 use barchain::section::{TypicalSection, DEFAULT_SPAN_FRACTION};
 use barchain::statics::StaticProblem;
 use barchain::structure::analytic::typical_section_frequencies;
-use barchain::{Error, Wing};
+use barchain::{Error, WingModel};
 use common::{assert_close, case, speeds};
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
@@ -61,7 +61,7 @@ fn hodges_pierce_section_flutters_at_2_17_b_omega_theta_with_jones_lift_deficien
     assert_close("U_F / (b ω_θ)", f.speed_m_s / (b * omega_theta), 2.170, 0.01);
     assert_close("ω_F / ω_θ", f.frequency_hz * TAU / omega_theta, 0.642, 0.01);
     // The p-k point must equal the lag-state p method's (same rational C, §F4).
-    let ss = analyse(&model, Method::Ss, &speeds(1.0, 200.0, 1.0)).expect("lag-state runs");
+    let ss = analyse(&model, Method::LagStateP, &speeds(1.0, 200.0, 1.0)).expect("lag-state runs");
     assert_close("p-k vs lag-state speed", f.speed_m_s, ss.flutter().expect("ss flutter").speed_m_s, 1e-6);
 }
 
@@ -123,10 +123,10 @@ fn goland_section_flutter_is_within_three_percent_below_the_bar_chain() {
     let c = case("goland", &[]);
     let section = TypicalSection::from_case(&c, DEFAULT_SPAN_FRACTION).expect("tuned").section;
     let grid = speeds(1.0, 320.0, 1.0);
-    for (theory, method, want_section) in [(Sst, Method::Pk, 133.09), (Tst, Method::Pk, 141.22), (Sst, Method::P, 115.70)] {
+    for (theory, method, want_section) in [(Sst, Method::Pk, 133.09), (Tst, Method::Pk, 141.22), (Sst, Method::SquP, 115.70)] {
         let (model, _, _) = section.modal_model(&c, theory).expect("section model");
         let sec = analyse(&model, method, &grid).expect("section analysis");
-        let chain = analyse(&Wing::build(&c, theory).expect("wing").model, method, &grid).expect("chain analysis");
+        let chain = analyse(&WingModel::build(&c, theory).expect("wing").model, method, &grid).expect("chain analysis");
         let (fs, fc) = (sec.flutter().expect("section flutter"), chain.flutter().expect("chain flutter"));
         assert_close(&format!("Goland {theory:?} {method:?} section speed"), fs.speed_m_s, want_section, 0.002);
         assert_eq!(fs.mode, "1T");

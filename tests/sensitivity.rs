@@ -6,7 +6,7 @@ mod common;
 use barchain::aero::StripTheory::Tst;
 use barchain::case::Case;
 use barchain::flutter::{analyse, Method};
-use barchain::Wing;
+use barchain::WingModel;
 use common::{case, speeds};
 
 const FACTORS: [f64; 5] = [0.5, 0.75, 1.0, 1.25, 1.5];
@@ -28,7 +28,7 @@ fn scaled(fields: &[&str], factor: f64) -> Case {
 }
 
 fn flutter_speed(c: &Case) -> f64 {
-    let wing = Wing::build(c, Tst).expect("wing builds");
+    let wing = WingModel::build(c, Tst).expect("wing builds");
     let r = analyse(&wing.model, Method::Pk, &speeds(1.0, 250.0, 1.0)).expect("p-k runs");
     r.flutter().expect("Loring flutters").speed_m_s
 }

@@ -7,7 +7,7 @@ mod common;
 use barchain::aero::StripTheory;
 use barchain::case::Case;
 use barchain::flutter::{analyse, max_oscillatory_real, Method, Stability};
-use barchain::Wing;
+use barchain::WingModel;
 use common::{case, speeds};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -40,7 +40,7 @@ fn summary(s: &Stability) -> (Option<f64>, Option<String>, usize, bool) {
 }
 
 /// The first speed (to 0.01 m/s) where an oscillatory root of the state matrix is unstable.
-fn tracking_free_onset(wing: &Wing, method: Method, top: f64) -> Option<f64> {
+fn tracking_free_onset(wing: &WingModel, method: Method, top: f64) -> Option<f64> {
     let grid = speeds(1.0, top, 0.01);
     let envelope = max_oscillatory_real(&wing.model, method.flow(), &grid).unwrap();
     grid.iter().zip(&envelope).find(|(_, e)| **e >= 0.0).map(|(u, _)| *u)
@@ -52,7 +52,7 @@ fn check_step_independence(name: &str, theory: StripTheory, methods: &[Method], 
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for design in 0..count {
         let c = random_design(name, &mut rng);
-        let wing = Wing::build(&c, theory).expect("wing");
+        let wing = WingModel::build(&c, theory).expect("wing");
         for &method in methods {
             let fine = analyse(&wing.model, method, &speeds(1.0, top, 0.05)).expect("fine analysis");
             let want = summary(&fine);
@@ -75,27 +75,27 @@ fn check_step_independence(name: &str, theory: StripTheory, methods: &[Method], 
 
 #[test]
 fn pazy_sst_and_mst_random_designs_give_the_fine_grid_answer_at_steps_up_to_10_m_s() {
-    check_step_independence("pazy", StripTheory::Sst, &[Method::Pk, Method::P], 150.0, 6, 8);
-    check_step_independence("pazy", StripTheory::Mst, &[Method::Ss, Method::P], 150.0, 4, 9);
+    check_step_independence("pazy", StripTheory::Sst, &[Method::Pk, Method::SquP], 150.0, 6, 8);
+    check_step_independence("pazy", StripTheory::Mst, &[Method::LagStateP, Method::SquP], 150.0, 4, 9);
 }
 
 #[test]
 fn goland_and_loring_random_designs_give_the_fine_grid_answer_at_steps_up_to_10_m_s() {
-    check_step_independence("goland", StripTheory::Sst, &[Method::Pk, Method::P], 300.0, 3, 10);
-    check_step_independence("goland", StripTheory::Tst, &[Method::Ss], 300.0, 2, 11);
-    check_step_independence("loring", StripTheory::Tst, &[Method::Pk, Method::P], 250.0, 3, 12);
+    check_step_independence("goland", StripTheory::Sst, &[Method::Pk, Method::SquP], 300.0, 3, 10);
+    check_step_independence("goland", StripTheory::Tst, &[Method::LagStateP], 300.0, 2, 11);
+    check_step_independence("loring", StripTheory::Tst, &[Method::Pk, Method::SquP], 250.0, 3, 12);
 }
 
-fn pazy_design(overrides: &[&str]) -> Wing {
-    Wing::build(&case("pazy", overrides), StripTheory::Sst).expect("wing")
+fn pazy_design(overrides: &[&str]) -> WingModel {
+    WingModel::build(&case("pazy", overrides), StripTheory::Sst).expect("wing")
 }
 
 #[test]
 fn a_hump_narrower_than_a_5_m_s_step_is_found_as_on_a_1_m_s_grid() {
     // issue 8: 5 m/s reported 61.55 m/s (2B); 1 m/s finds the 1T hump at 36.78 m/s (offset 39.86).
     let wing = pazy_design(&["structure.GJ=4.6531566238403315", "structure.EI=5.362594473361969", "structure.point_mass.0.mass=0.06594097898006439"]);
-    let fine = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, 1.0)).unwrap();
-    let coarse = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, 5.0)).unwrap();
+    let fine = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, 1.0)).unwrap();
+    let coarse = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, 5.0)).unwrap();
     for s in [&fine, &coarse] {
         let f = s.flutter().unwrap();
         assert_eq!(f.mode, "1T");
@@ -123,7 +123,7 @@ fn the_unstable_mode_label_does_not_depend_on_the_step() {
     // issue 8: 50.26 m/s was "1T" at 1 m/s and "2B" at 5 m/s (SQU).
     let wing = pazy_design(&["structure.GJ=4.13015811920166", "structure.EI=5.644731079339981", "structure.point_mass.0.mass=0.031918520212173465"]);
     for step in [0.05, 1.0, 5.0, 10.0] {
-        let f = analyse(&wing.model, Method::P, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
+        let f = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
         assert_eq!(f.mode, "1T", "step {step}");
         assert!((f.speed_m_s - 50.26).abs() < 0.01, "step {step}: {}", f.speed_m_s);
     }
@@ -131,7 +131,7 @@ fn the_unstable_mode_label_does_not_depend_on_the_step() {
 
 #[test]
 fn a_wing_unstable_from_the_first_speed_reports_flutter_there() {
-    let wing = Wing::build(&case("goland", &["wing.sweep_deg=-79.99"]), StripTheory::Sst).unwrap();
+    let wing = WingModel::build(&case("goland", &["wing.sweep_deg=-79.99"]), StripTheory::Sst).unwrap();
     let s = analyse(&wing.model, Method::Pk, &speeds(1.0, 400.0, 1.0)).unwrap();
     let f = s.flutter().expect("flutter reported");
     assert!(f.unstable_at_start && f.speed_m_s == 1.0 && f.mode == "1B");
@@ -145,16 +145,16 @@ fn p_k_and_lag_state_share_every_crossing_and_label() {
     // §F3/§F4: the two methods have the same zeros of the damping (same rational C).
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     for _ in 0..4 {
-        let wing = Wing::build(&random_design("pazy", &mut rng), StripTheory::Sst).unwrap();
+        let wing = WingModel::build(&random_design("pazy", &mut rng), StripTheory::Sst).unwrap();
         let grid = speeds(1.0, 150.0, 1.0);
-        let (pk, ss) = (analyse(&wing.model, Method::Pk, &grid).unwrap(), analyse(&wing.model, Method::Ss, &grid).unwrap());
+        let (pk, ss) = (analyse(&wing.model, Method::Pk, &grid).unwrap(), analyse(&wing.model, Method::LagStateP, &grid).unwrap());
         assert_eq!(pk.crossings, ss.crossings);
     }
 }
 
 #[test]
 fn the_margin_does_not_change_with_the_end_of_the_range() {
-    let wing = Wing::build(&case("goland", &[]), StripTheory::Sst).unwrap();
+    let wing = WingModel::build(&case("goland", &[]), StripTheory::Sst).unwrap();
     let short = analyse(&wing.model, Method::Pk, &speeds(1.0, 200.0, 1.0)).unwrap();
     let long = analyse(&wing.model, Method::Pk, &speeds(1.0, 400.0, 1.0)).unwrap();
     let (a, b) = (short.subcritical_damping_ratio.unwrap(), long.subcritical_damping_ratio.unwrap());
@@ -191,13 +191,13 @@ fn evaluate_all(spec: &barchain::sweep::SweepSpec) -> (Case, barchain::sweep::De
 #[test]
 fn a_sweep_row_equals_the_fine_grid_flutter_analysis_of_its_design() {
     let dir = tempfile::tempdir().unwrap();
-    for (flow, method) in [("unsteady", Method::Pk), ("squ", Method::P)] {
+    for (flow, method) in [("unsteady", Method::Pk), ("squ", Method::SquP)] {
         let spec = pazy_spec(dir.path(), flow, 5.0, "check_modes = 0");
         let (base, designs, rows) = evaluate_all(&spec);
         let mut humps = 0;
         for row in &rows {
             let c = barchain::sweep::engine::design_case(&base, &designs, row.design).unwrap();
-            let wing = Wing::build(&c, StripTheory::Sst).unwrap();
+            let wing = WingModel::build(&c, StripTheory::Sst).unwrap();
             let fine = analyse(&wing.model, method, &speeds(1.0, 150.0, 0.05)).unwrap();
             let f = fine.flutter().unwrap();
             let what = format!("{flow} design {}", row.design);

@@ -11,7 +11,7 @@ use barchain::statics::{
     StaticProblem,
 };
 use barchain::structure::BarChain;
-use barchain::{Error, Wing};
+use barchain::{Error, WingModel};
 use common::{assert_close, case, speeds};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
@@ -227,7 +227,7 @@ fn full_order_divergence_lies_below_the_three_mode_estimate() {
     // inertia, is a poor static shape.
     for (name, theory, full, modal) in [("goland", Sst, 251.70, 252.21), ("pazy", Mst, 100.18, 106.19)] {
         let c = case(name, &[]);
-        let wing = Wing::build(&c, theory).expect("wing");
+        let wing = WingModel::build(&c, theory).expect("wing");
         let u_full = problem(&c, theory).divergence_m_s.expect("full divergence");
         let u_modal = divergence_speed(&wing.model).expect("pencil").expect("modal divergence");
         assert_close(&format!("{name} full-order divergence"), u_full, full, 5e-4);
@@ -296,7 +296,7 @@ fn inertia_increments_follow_the_offset_formula() {
 }
 
 fn v9(method: Method, alpha_deg: f64, include_bodies: bool, basis: StaticBasis) -> (f64, f64, String) {
-    let wing = Wing::build(&case("pazy", &[]), Mst).expect("wing");
+    let wing = WingModel::build(&case("pazy", &[]), Mst).expect("wing");
     let options = QuasiLinearOptions { alpha_rad: alpha_deg.to_radians(), include_bodies, static_basis: basis };
     let ql = QuasiLinear::new(&wing, options).expect("quasi-linear");
     let r = quasi_linear_flutter(&ql, method, &speeds(1.0, 120.0, 1.0)).expect("analysis");
@@ -308,9 +308,9 @@ fn v9(method: Method, alpha_deg: f64, include_bodies: bool, basis: StaticBasis) 
 fn quasi_linear_flutter_at_zero_incidence_is_exactly_the_linear_v7() {
     // α = 0: no static deflection, Δμ = 0, identical chains, modes and models: the crossings
     // must be the linear analysis' to round-off (V7: p-k 66.82 m/s, SQU 60.75 m/s).
-    let wing = Wing::build(&case("pazy", &[]), Mst).expect("wing");
+    let wing = WingModel::build(&case("pazy", &[]), Mst).expect("wing");
     let grid = speeds(1.0, 120.0, 1.0);
-    for method in [Method::Pk, Method::P] {
+    for method in [Method::Pk, Method::SquP] {
         let linear = analyse(&wing.model, method, &grid).expect("linear");
         let ql = QuasiLinear::new(&wing, QuasiLinearOptions::default()).expect("quasi-linear");
         let quasi = quasi_linear_flutter(&ql, method, &grid).expect("quasi-linear analysis");
@@ -341,7 +341,7 @@ fn v9_pazy_quasi_linear_flutter_at_one_degree() {
     assert_close("V9 p-k speed (barchain)", u, 61.60, 0.003);
     assert_close("V9 p-k frequency vs paper", f, 32.7, 0.02);
     assert_eq!(mode, "1T");
-    let (u, f, mode) = v9(Method::P, 1.0, true, StaticBasis::Full);
+    let (u, f, mode) = v9(Method::SquP, 1.0, true, StaticBasis::Full);
     assert_close("V9 SQU speed (barchain)", u, 57.65, 0.003);
     assert_close("V9 SQU frequency vs paper", f, 34.2, 0.02);
     assert_eq!(mode, "1T");
@@ -354,9 +354,9 @@ fn v9_variants_tip_body_out_of_delta_mu_and_modal_static_response() {
     // retained modes (tip body in) p-k 61.99, SQU 57.87.
     for (method, bodies, basis, want) in [
         (Method::Pk, false, StaticBasis::Full, 62.76),
-        (Method::P, false, StaticBasis::Full, 58.44),
+        (Method::SquP, false, StaticBasis::Full, 58.44),
         (Method::Pk, true, StaticBasis::Modal, 61.99),
-        (Method::P, true, StaticBasis::Modal, 57.87),
+        (Method::SquP, true, StaticBasis::Modal, 57.87),
     ] {
         let (u, _, _) = v9(method, 1.0, bodies, basis);
         assert_close(&format!("V9 {method:?} bodies={bodies} {basis:?}"), u, want, 0.003);
@@ -367,11 +367,11 @@ fn v9_variants_tip_body_out_of_delta_mu_and_modal_static_response() {
 fn quasi_linear_effect_is_even_in_alpha_and_lowers_the_torsion_wind_off_frequency() {
     // Δμ ∝ φ², so ±α give the same models; the wind-off 1T frequency falls monotonically with
     // speed (Figure 13) while the bending modes barely move (their inertia is not touched).
-    let wing = Wing::build(&case("pazy", &[]), Mst).expect("wing");
+    let wing = WingModel::build(&case("pazy", &[]), Mst).expect("wing");
     let grid = speeds(5.0, 70.0, 5.0);
     let run = |alpha: f64| {
         let ql = QuasiLinear::new(&wing, QuasiLinearOptions { alpha_rad: alpha.to_radians(), ..Default::default() }).expect("ql");
-        quasi_linear_flutter(&ql, Method::P, &grid).expect("analysis")
+        quasi_linear_flutter(&ql, Method::SquP, &grid).expect("analysis")
     };
     let (plus, minus) = (run(1.0), run(-1.0));
     assert_close("±α flutter", plus.stability.flutter().expect("f").speed_m_s, minus.stability.flutter().expect("f").speed_m_s, 1e-9);

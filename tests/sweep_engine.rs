@@ -7,7 +7,7 @@ use barchain::flutter::{analyse, Method};
 use barchain::sweep::engine::{design_case, Evaluator};
 use barchain::screen::{screen_cpu, CpuScreener};
 use barchain::sweep::{Designs, SweepSpec};
-use barchain::Wing;
+use barchain::WingModel;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -35,8 +35,8 @@ fn refined_flutter_speeds_equal_the_single_analysis_lag_state_solver() {
     let rows = evaluator.evaluate(&sample, &CpuScreener).expect("rows");
     for (row, &i) in rows.iter().zip(&sample) {
         let design = design_case(&case, &designs, i).expect("design case");
-        let wing = Wing::build(&design, StripTheory::Tst).expect("wing");
-        let tracked = analyse(&wing.model, Method::Ss, &speeds).expect("analysis");
+        let wing = WingModel::build(&design, StripTheory::Tst).expect("wing");
+        let tracked = analyse(&wing.model, Method::LagStateP, &speeds).expect("analysis");
         let want = tracked.flutter().map(|f| f.speed_m_s);
         let got = row.flutter_speed_m_s;
         match (got, want) {
@@ -145,7 +145,7 @@ fn row_margin_equals_the_full_screen_below_onset_and_divergence() {
         let rows = evaluator.evaluate(&sample, &CpuScreener).expect("rows");
         for (row, &i) in rows.iter().zip(&sample) {
             let model = evaluator.model(i).expect("model");
-            let points = screen_cpu(&model, Method::Ss.flow(), &speeds);
+            let points = screen_cpu(&model, Method::LagStateP.flow(), &speeds);
             let limit = row.flutter_speed_m_s.into_iter().chain(row.divergence_speed_m_s).fold(f64::INFINITY, f64::min);
             let want = speeds
                 .iter()

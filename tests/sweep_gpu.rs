@@ -14,7 +14,7 @@ use barchain::gpu::GpuScreen;
 use barchain::screen::CpuScreener;
 use barchain::sweep::engine::{design_case, Evaluator};
 use barchain::sweep::{Designs, Flag, SweepSpec};
-use barchain::Wing;
+use barchain::WingModel;
 use std::path::PathBuf;
 
 /// An LHS spec of `samples` designs around a shipped wing: ±20 % stiffness, ±10 % mass.
@@ -71,8 +71,8 @@ fn gpu_and_cpu_screens_agree_after_refinement_and_match_the_tracked_solver() {
                 other => panic!("{wing} design {i}: flutter gpu/cpu {other:?}"),
             }
             let design = design_case(&case, &designs, i).expect("design case");
-            let wing_model = Wing::build(&design, theory).expect("wing");
-            let tracked = analyse(&wing_model.model, Method::Ss, &speeds).expect("analysis");
+            let wing_model = WingModel::build(&design, theory).expect("wing");
+            let tracked = analyse(&wing_model.model, Method::LagStateP, &speeds).expect("analysis");
             if let (Some(got), Some(want)) = (g.flutter_speed_m_s, tracked.flutter()) {
                 assert!((got - want.speed_m_s).abs() / want.speed_m_s < 1e-6, "{wing} design {i}: sweep {got} vs flutter {}", want.speed_m_s);
                 if g.flutter_mode.as_deref() == Some(want.mode.as_str()) {

@@ -12,7 +12,7 @@ use barchain::gradient::{gradients, Parameter};
 use barchain::structure::{BarChain, ModeSolver, Modes};
 use barchain::sweep::run::{run_spec, BackendChoice, SweepRun};
 use barchain::sweep::{RunOptions, Shard, SweepError, SweepSpec, WriteMode};
-use barchain::{study, Error, Wing};
+use barchain::{study, Error, WingModel};
 use numpy::IntoPyArray;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -158,8 +158,8 @@ fn flow_named(flow: &str) -> Result<Flow, Error> {
 fn method_named(method: &str) -> Result<Method, Error> {
     match method {
         "pk" => Ok(Method::Pk),
-        "p" => Ok(Method::P),
-        "ss" => Ok(Method::Ss),
+        "p" => Ok(Method::SquP),
+        "ss" => Ok(Method::LagStateP),
         _ => Err(Error::Invalid(format!("method = {method:?}: use \"pk\", \"p\" or \"ss\""))),
     }
 }
@@ -171,7 +171,7 @@ enum Speeds {
     List(Vec<f64>),
 }
 
-fn speeds_of(speeds: Option<Speeds>, case: &Case, wing: &Wing) -> Result<Vec<f64>, Error> {
+fn speeds_of(speeds: Option<Speeds>, case: &Case, wing: &WingModel) -> Result<Vec<f64>, Error> {
     match speeds {
         Some(Speeds::List(list)) => {
             if let Some(i) = (0..list.len()).find(|&i| !(list[i].is_finite() && list[i] > 0.0) || (i > 0 && list[i] <= list[i - 1])) {
@@ -208,7 +208,7 @@ fn flutter(
             let flow = flow_named(flow)?;
             let method = study::method_for(method.map(method_named).transpose()?, flow)?;
             let parameters = gradient.as_deref().map(|names| Parameter::parse_names(names, case)).transpose()?;
-            let wing = Wing::build(case, theory)?;
+            let wing = WingModel::build(case, theory)?;
             let speeds = speeds_of(speeds, case, &wing)?;
             let result = analyse(&wing.model, method, &speeds)?;
             study::check_finite_result(&wing.modes.info, &result)?;

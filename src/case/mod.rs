@@ -8,7 +8,7 @@ mod validate;
 
 pub use schema::{
     AeroOptions, Analysis, Case, EdgeVelocityFactor, KappaSource, MstSource, PointMass, Section, SpanPosition,
-    Station, Structure, SweepRoot, Wing,
+    Station, Structure, SweepRoot, Planform,
 };
 
 pub use speeds::{validate_speeds, SpeedRange, MAX_SPEEDS};

@@ -12,7 +12,7 @@ pub struct Case {
     /// Air density ρ [kg/m³].
     pub density: f64,
     /// Planform and section aerodynamics.
-    pub wing: Wing,
+    pub wing: Planform,
     /// Structural properties (uniform or by stations) and point masses.
     pub structure: Structure,
     /// Aerodynamic model options (§A3, §A4).
@@ -26,7 +26,7 @@ pub struct Case {
 /// Planform data (§A1).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-pub struct Wing {
+pub struct Planform {
     /// Semi-span `l` along the elastic axis [m].
     pub semi_span: f64,
     /// Chord `c` normal to the elastic axis [m].

@@ -9,7 +9,7 @@
 //! branches, where the damping and its speed derivative are exact; p-k supplies the locus.
 
 use super::core::{continue_branches, locate_crossings, Continuation, StabilityParams};
-use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PK};
+use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PkSolver};
 use super::track::{BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use serde::Serialize;
@@ -19,20 +19,24 @@ use std::f64::consts::TAU;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// p-k with harmonic unsteady aero (§F3).
+    /// `pk`: p-k with harmonic unsteady aero (§F3).
     Pk,
-    /// p method on the SQU companion matrix (§F2).
-    P,
-    /// p method on the lag-state matrix of the unsteady model (§F4).
-    Ss,
+    /// `p`: p method on the SQU companion matrix (§F2).
+    #[serde(rename = "p")]
+    #[value(name = "p")]
+    SquP,
+    /// `ss`: p method on the lag-state (state-space) matrix of the unsteady model (§F4).
+    #[serde(rename = "ss")]
+    #[value(name = "ss")]
+    LagStateP,
 }
 
 impl Method {
     /// The airload the method solves: SQU for `p`, unsteady for `pk` and `ss`.
     pub fn flow(self) -> Flow {
         match self {
-            Method::P => Flow::Squ,
-            Method::Pk | Method::Ss => Flow::Unsteady,
+            Method::SquP => Flow::Squ,
+            Method::Pk | Method::LagStateP => Flow::Unsteady,
         }
     }
 }
@@ -161,7 +165,7 @@ pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Sta
     let core = Core { labels: &model.labels, reference_chord_m: model.reference_chord_m, divergence_m_s: divergence_speed(model)? };
     let mut out = core.assess(&state_space, structural_roots(model), speeds)?;
     if method == Method::Pk {
-        core.use_pk_locus(&mut out, &PK::new(model), structural_roots(model), speeds)?;
+        core.use_pk_locus(&mut out, &PkSolver::new(model), structural_roots(model), speeds)?;
     }
     Ok(out)
 }

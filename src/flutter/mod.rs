@@ -13,7 +13,7 @@ pub use analysis::{
     CROSSING_TOLERANCE_M_S,
 };
 pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
-pub use solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PK};
+pub use solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PkSolver};
 pub use track::{illinois, refine_crossing, BracketEnd, BranchSolver, Extremes, Root};
 
 /// Failures of the stability solvers.

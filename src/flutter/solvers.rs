@@ -103,7 +103,7 @@ impl BranchSolver for StateSpace<'_> {
 
 /// The p-k method (§F3): aero matrices for harmonic motion at `k = ω c_r / 2U`, and per mode a
 /// secant iteration on `Im s(ω) = ω`.
-pub struct PK<'a> {
+pub struct PkSolver<'a> {
     /// The model.
     pub model: &'a ModalModel,
     /// `M_s⁻¹` times `K_s`, `M_0`, `C_1`, `C_1^c`, `K_2^c` and `C_s`, as complex matrices
@@ -116,7 +116,7 @@ const MAX_PK_ITERATIONS: usize = 60;
 /// Convergence of the p-k frequency: `|Δω| < 1e-9 ω`.
 const PK_TOLERANCE: f64 = 1e-9;
 
-impl<'a> PK<'a> {
+impl<'a> PkSolver<'a> {
     /// A p-k solver for one model (its matrices made complex once).
     pub fn new(model: &'a ModalModel) -> Self {
         let matrices = model.structural_mass.clone().try_inverse().map(|minv| {
@@ -124,7 +124,7 @@ impl<'a> PK<'a> {
             [&m.structural_stiffness, &m.aero_mass, &m.aero_damping, &m.circulatory_damping, &m.circulatory_stiffness, &m.structural_damping]
                 .map(|x| complexify(&(&minv * x)))
         });
-        PK { model, matrices }
+        PkSolver { model, matrices }
     }
 
     /// `M_s⁻¹ (K_s − Q(iω))` at speed `U` for harmonic aero at frequency `ω`, with
@@ -173,7 +173,7 @@ impl<'a> PK<'a> {
     }
 }
 
-impl BranchSolver for PK<'_> {
+impl BranchSolver for PkSolver<'_> {
     type Error = FlutterError;
 
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {

@@ -17,7 +17,7 @@ use crate::flutter::eigen::C64;
 use crate::flutter::{Flow, Method, Stability};
 use crate::case::Case;
 use crate::structure::{BarChain, ModeSensitivity};
-use crate::{Error, Wing};
+use crate::{Error, WingModel};
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::f64::consts::TAU;
 
@@ -81,14 +81,14 @@ struct FlutterRoot {
 /// of `wing.model` with `method`) for each parameter (§G).
 ///
 /// [`analyse`]: crate::flutter::analyse
-pub fn gradients(wing: &Wing, theory: StripTheory, method: Method, stability: &Stability, parameters: &[Parameter]) -> Result<Gradients, Error> {
-    let flow = if method == Method::P { Flow::Squ } else { Flow::Unsteady };
+pub fn gradients(wing: &WingModel, theory: StripTheory, method: Method, stability: &Stability, parameters: &[Parameter]) -> Result<Gradients, Error> {
+    let flow = if method == Method::SquP { Flow::Squ } else { Flow::Unsteady };
     gradients_at(wing, theory, flow, &CriticalPoint::of(stability), parameters)
 }
 
 /// Gradients at a critical point of `wing` (`flow`: lag states for p-k and ss, SQU for p),
 /// for callers that locate the point themselves (a sweep's refined design, §G).
-pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
+pub fn gradients_at(wing: &WingModel, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
     let mut nonsmooth = point.flutter_nonsmooth.clone();
     let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(wing, flow, u, f, &mut nonsmooth));
     let divergence = point.divergence_m_s.and_then(|u| {
@@ -143,7 +143,7 @@ pub fn gradients_at(wing: &Wing, theory: StripTheory, flow: Flow, point: &Critic
 /// The wings of the cases `moved` = `p ± h` (§G2): the base modes where the bar chain is
 /// unchanged (density, aerodynamic fields), else the base modes continued to first order along
 /// their derivatives (§G5; `modal`: the base's Nelson factors, prepared once for all parameters).
-fn perturbed(base: &Wing, theory: StripTheory, moved: &[Case; 2], h: f64, modal: &mut Option<ModeSensitivity>) -> Result<[Wing; 2], Error> {
+fn perturbed(base: &WingModel, theory: StripTheory, moved: &[Case; 2], h: f64, modal: &mut Option<ModeSensitivity>) -> Result<[WingModel; 2], Error> {
     let chains = moved.clone().map(|c| BarChain::from_case(&c, c.analysis.segments));
     if chains.iter().any(|c| *c == base.chain || c.len() != base.chain.len()) {
         return Ok([base.rebuild(&moved[0], theory)?, base.rebuild(&moved[1], theory)?]);
@@ -158,7 +158,7 @@ fn perturbed(base: &Wing, theory: StripTheory, moved: &[Case; 2], h: f64, modal:
 
 /// The flutter root and divergence eigenvalue of a perturbed wing that continue the base ones,
 /// at the base flutter speed (§G2).
-fn continued_roots(w: &Wing, flow: Flow, flutter: Option<&FlutterRoot>, divergence: Option<C64>) -> [Option<C64>; 2] {
+fn continued_roots(w: &WingModel, flow: Flow, flutter: Option<&FlutterRoot>, divergence: Option<C64>) -> [Option<C64>; 2] {
     let critical = flutter.and_then(|f| {
         let a = w.model.state_matrix(flow, f.speed)?;
         root::continuing(&root::eigenvalues(&a)?, f.lambda)
@@ -196,7 +196,7 @@ fn agree(a: f64, b: f64, unit: f64) -> bool {
 
 /// The critical root at the flutter point `(u, f_hz)` and `∂λ/∂U`, or `None` with the
 /// reasons (§G4: not simple, or tangent to the axis).
-fn flutter_root(wing: &Wing, flow: Flow, u: f64, f_hz: f64, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
+fn flutter_root(wing: &WingModel, flow: Flow, u: f64, f_hz: f64, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
     let root = wing.model.state_matrix(flow, u).and_then(|a| {
         let (lambda, gap) = root::continuing(&root::eigenvalues(&a)?, C64::new(0.0, f_hz * TAU))?;
         let d_speed = root::eigenvalue_derivative(&a, &root::state_matrix_speed_derivative(&wing.model, flow, u)?, lambda)?;

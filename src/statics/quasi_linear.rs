@@ -6,11 +6,11 @@
 
 use super::{StaticBasis, StaticProblem, StaticResponse};
 use crate::flutter::{
-    check_speeds, structural_roots, Extremes, BranchSolver, Core, LocusPoint, Method, Root, Stability, StateSpace, PK,
+    check_speeds, structural_roots, Extremes, BranchSolver, Core, LocusPoint, Method, Root, Stability, StateSpace, PkSolver,
 };
 use crate::structure::{BarChain, ModeSolver, Modes};
 use crate::wing::modal_model;
-use crate::{Error, Wing};
+use crate::{Error, WingModel};
 use crate::flutter::ModalModel;
 use nalgebra::DMatrix;
 use std::cell::RefCell;
@@ -84,7 +84,7 @@ pub struct SpeedModel {
 /// every speed the solvers ask for.
 pub struct QuasiLinear<'a> {
     /// The wing at rest (α-independent).
-    pub wing: &'a Wing,
+    pub wing: &'a WingModel,
     /// Its steady problem (§N).
     pub problem: StaticProblem,
     /// Incidence and Δμ options.
@@ -94,7 +94,7 @@ pub struct QuasiLinear<'a> {
 
 impl<'a> QuasiLinear<'a> {
     /// Prepare the quasi-linear analysis of `wing` (its chain, scaling and modes at rest).
-    pub fn new(wing: &'a Wing, options: QuasiLinearOptions) -> Result<QuasiLinear<'a>, Error> {
+    pub fn new(wing: &'a WingModel, options: QuasiLinearOptions) -> Result<QuasiLinear<'a>, Error> {
         if !options.alpha_rad.is_finite() {
             return Err(Error::Invalid(format!("incidence {} rad is not finite", options.alpha_rad)));
         }
@@ -235,7 +235,7 @@ impl BranchSolver for QuasiLinearSolver<'_, '_> {
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, Error> {
         let m = self.ql.model_at(speed_m_s)?;
         Ok(match self.method {
-            Method::Pk => PK::new(&m.model).follow(speed_m_s, seed)?,
+            Method::Pk => PkSolver::new(&m.model).follow(speed_m_s, seed)?,
             _ => StateSpace::new(&m.model, self.method.flow()).follow(speed_m_s, seed)?,
         })
     }
@@ -243,7 +243,7 @@ impl BranchSolver for QuasiLinearSolver<'_, '_> {
     fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, Error> {
         let m = self.ql.model_at(speed_m_s)?;
         Ok(match self.method {
-            Method::Pk => PK::new(&m.model).follow_all(speed_m_s, seeds)?,
+            Method::Pk => PkSolver::new(&m.model).follow_all(speed_m_s, seeds)?,
             _ => StateSpace::new(&m.model, self.method.flow()).follow_all(speed_m_s, seeds)?,
         })
     }
@@ -270,7 +270,7 @@ pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) ->
         return Err(Error::Invalid("quasi-linear flutter: every requested speed is at or beyond static divergence".into()));
     }
     let base = &ql.wing.model;
-    let solver = QuasiLinearSolver { ql, method: if method == Method::Pk { Method::Ss } else { method } };
+    let solver = QuasiLinearSolver { ql, method: if method == Method::Pk { Method::LagStateP } else { method } };
     let core = Core { labels: &base.labels, reference_chord_m: base.reference_chord_m, divergence_m_s: divergence };
     let mut out: Stability = core.assess(&solver, structural_roots(base), &kept)?;
     if method == Method::Pk {

@@ -6,6 +6,7 @@
 
 use super::dataset::{DesignResult, Flag};
 use super::designs::Designs;
+pub use super::screened::SCREEN_CLEAR_DAMPING_RATIO;
 use super::screened::{suspicious, Screened};
 use super::spec::SweepSpec;
 use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
@@ -14,7 +15,7 @@ use crate::aero::{Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
 use crate::flutter::{analyse, divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::gradient::{gradients_at, CriticalPoint, Gradients, Parameter};
-use crate::wing::{modal_model, Wing};
+use crate::wing::{modal_model, WingModel};
 use crate::structure::{BarChain, ModeSolver, Modes};
 use rayon::prelude::*;
 use super::cache::BoundedCache;
@@ -22,11 +23,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// A design is left to the screen (flag `screen_only`) only when no oscillatory root is
-/// unstable at any screened speed and every one is damped by at least this ratio: a crossing
-/// hidden between two screened speeds would need a branch to lose 5 % of critical damping and
-/// regain it within one speed step. Everything else goes to the stability core.
-pub const SCREEN_CLEAR_DAMPING_RATIO: f64 = 0.05;
 /// The stability core's base grid in a sweep: every k-th swept speed (and the last), spaced by
 /// at most this much, with at least [`CORE_BASE_SAMPLES`] speeds. The core refines where roots
 /// move, pairings are ambiguous or a zero could hide, so its answer does not depend on the base
@@ -107,8 +103,8 @@ impl<'a> Evaluator<'a> {
         }
         let theory = spec.aero();
         let method = match spec.flow() {
-            Flow::Unsteady => Method::Ss,
-            Flow::Squ => Method::P,
+            Flow::Unsteady => Method::LagStateP,
+            Flow::Squ => Method::SquP,
         };
         let checks = spec.check_modes(designs.len());
         let speeds = spec.speeds().speeds_m_s();
@@ -287,7 +283,7 @@ impl<'a> Evaluator<'a> {
         let (structure, scaling) = self.parts(index, &case)?;
         let (chain, modes) = (structure.0.clone(), structure.1.clone());
         let model = modal_model(&case, &chain, &modes, &scaling);
-        let wing = Wing { case, chain, modes, scaling: (*scaling).clone(), model };
+        let wing = WingModel { case, chain, modes, scaling: (*scaling).clone(), model };
         gradients_at(&wing, self.theory, self.flow(), point, &self.gradients).map_err(|e| design_error(index, e))
     }
 

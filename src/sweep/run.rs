@@ -9,7 +9,7 @@ use std::time::Instant;
 use crate::case::Case;
 use crate::screen::{CpuScreener, Screener};
 use crate::sweep::{dataset, engine, run_sweep, DatasetWriter, Designs, Manifest, RunIdentity, RunOptions, Shard, SweepError, SweepSpec, WriteMode};
-use crate::{Error, Wing};
+use crate::{Error, WingModel};
 
 /// The screening backend asked for: `auto` (a hardware GPU if present, else the CPU), `gpu` (any
 /// adapter, software included), `cpu`.
@@ -95,7 +95,7 @@ pub fn run_spec(
     let refusal = |error| designs.invalid_design(spec, |i| engine::design_case(&case, &designs, i).map(drop)).unwrap_or(error);
     let evaluator = engine::Evaluator::new(spec, case.clone(), &designs).map_err(refusal)?;
     if let Some(first) = designs.shard(run.shard).next() {
-        Wing::build(&engine::design_case(&case, &designs, first)?, spec.aero())?;
+        WingModel::build(&engine::design_case(&case, &designs, first)?, spec.aero())?;
     }
     let screener = open_screener(choice)?;
     let identity = RunIdentity::of(spec, run.shard)?;

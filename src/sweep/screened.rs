@@ -7,9 +7,14 @@
 //! point and, after the core, screens on only up to that limit: every point a row uses is the
 //! one the full screen computes (the same kernel on the same matrix), and no other is computed.
 
-use super::engine::SCREEN_CLEAR_DAMPING_RATIO;
 use crate::screen::{ScaledModel, ScreenPoint};
 use crate::flutter::{Flow, ModalModel};
+
+/// A design is left to the screen (flag `screen_only`) only when no oscillatory root is
+/// unstable at any screened speed and every one is damped by at least this ratio: a crossing
+/// hidden between two screened speeds would need a branch to lose 5 % of critical damping and
+/// regain it within one speed step. Everything else goes to the stability core.
+pub const SCREEN_CLEAR_DAMPING_RATIO: f64 = 0.05;
 
 /// Whether the screen cannot clear a design because of this point: an oscillatory root is
 /// unstable, or damped less than [`SCREEN_CLEAR_DAMPING_RATIO`].

@@ -4,7 +4,7 @@
 use barchain::aero::StripTheory;
 use barchain::case::{Case, SpeedRange};
 use barchain::flutter::{analyse, Method, Stability};
-use barchain::Wing;
+use barchain::WingModel;
 use std::path::PathBuf;
 
 /// A shipped case with `--set`-style overrides.
@@ -21,7 +21,7 @@ pub fn speeds(from: f64, to: f64, step: f64) -> Vec<f64> {
 
 /// Build and analyse a shipped case over 1..top m/s in 1 m/s steps.
 pub fn run(name: &str, overrides: &[&str], theory: StripTheory, method: Method, top: f64) -> Stability {
-    let wing = Wing::build(&case(name, overrides), theory).expect("wing builds");
+    let wing = WingModel::build(&case(name, overrides), theory).expect("wing builds");
     analyse(&wing.model, method, &speeds(1.0, top, 1.0)).expect("analysis runs")
 }
 

@@ -6,7 +6,7 @@ use crate::error::CliError;
 use crate::outputs::{check_table_and_plot, print_json, write_locus_and_plot};
 use barchain::flutter::{analyse, Stability};
 use barchain::gradient::{gradients, Parameter};
-use barchain::{report, study, Wing};
+use barchain::{report, study, WingModel};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -51,7 +51,7 @@ pub fn run(args: FlutterArgs) -> Result<(), CliError> {
     let case = args.case.load()?;
     let theory = args.study.aero;
     let method = args.study.method()?;
-    let wing = Wing::build(&case, theory)?;
+    let wing = WingModel::build(&case, theory)?;
     let speeds = study::flutter_speeds(args.study.speeds, &case, &wing.model)?;
     if args.quasi_linear || args.alpha.is_some() {
         if args.gradient.is_some() {
@@ -65,7 +65,7 @@ pub fn run(args: FlutterArgs) -> Result<(), CliError> {
         barchain::case::validate_work(speeds.len(), 2 * case.analysis.modes).map_err(|e| CliError::Usage(format!("--check-modes: {e}")))?;
         let mut doubled = case.clone();
         doubled.analysis.modes = 2 * case.analysis.modes;
-        let wide = analyse(&Wing::build(&doubled, theory)?.model, method, &speeds).map_err(barchain::Error::from)?;
+        let wide = analyse(&WingModel::build(&doubled, theory)?.model, method, &speeds).map_err(barchain::Error::from)?;
         if let Some(w) = modal_convergence_warning(&result, &wide, case.analysis.modes) {
             result.warnings.push(w);
         }

@@ -8,11 +8,11 @@ use barchain::case::Case;
 use barchain::flutter::Method;
 use barchain::statics::{quasi_linear_flutter, QuasiLinear, QuasiLinearOptions};
 use barchain::study::flutter_report_json;
-use barchain::{report, Wing};
+use barchain::{report, WingModel};
 use serde_json::{json, Value};
 
 /// `barchain flutter --alpha DEG --quasi-linear` (§N, §V row V9).
-pub fn run(args: &FlutterArgs, case: &Case, wing: &Wing, method: Method, speeds: &[f64]) -> Result<(), CliError> {
+pub fn run(args: &FlutterArgs, case: &Case, wing: &WingModel, method: Method, speeds: &[f64]) -> Result<(), CliError> {
     // Each speed re-solves the static response and the wind-off modes (about 1 ms at n = 200).
     const MAX_QUASI_LINEAR_SPEEDS: usize = 8_000;
     if speeds.len() > MAX_QUASI_LINEAR_SPEEDS {

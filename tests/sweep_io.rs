@@ -166,24 +166,12 @@ fn the_abort_variable_interrupts_the_writer() {
     let _lock = writers();
     let dir = tempfile::tempdir().expect("tempdir");
     let spec = load(dir.path(), GRID).expect("spec");
-    std::env::set_var(ABORT_AFTER_CHUNKS_VAR, "1");
-    let stopped = run(
-        &spec,
-        &dir.path().join("out.csv"),
-        Shard::WHOLE,
-        4,
-        false,
-        None,
-    );
-    std::env::set_var(ABORT_AFTER_CHUNKS_VAR, "soon");
-    let refused = run(
-        &spec,
-        &dir.path().join("bad.csv"),
-        Shard::WHOLE,
-        4,
-        false,
-        None,
-    );
+    let run_with = |value: &str, name: &str| {
+        std::env::set_var(ABORT_AFTER_CHUNKS_VAR, value);
+        run(&spec, &dir.path().join(name), Shard::WHOLE, 4, false, None)
+    };
+    let stopped = run_with("1", "out.csv");
+    let refused = run_with("soon", "bad.csv");
     std::env::remove_var(ABORT_AFTER_CHUNKS_VAR);
     assert!(
         matches!(stopped, Err(SweepError::Interrupted { chunks: 1, .. })),

@@ -60,6 +60,20 @@ fn check_reports_every_unknown_field_of_a_sweep_spec_at_once() {
 }
 
 #[test]
+fn check_stops_at_a_table_missing_a_field_rather_than_report_its_keys_one_table_up() {
+    let dir = tempfile::tempdir().unwrap();
+    // `field` for `param` in the first axis: unknown there, then `param` missing; commenting
+    // out the `[[axis]]` header would move `scale`/`values` into the top level.
+    let file = write(dir.path(), "spec.toml", &spec("").replacen("param = \"structure.EI\"", "field = \"structure.EI\"", 1));
+    let out = barchain_in(dir.path(), &["check", &file], &[]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("unknown field `field`") && stderr.contains("missing field `param`"), "{stderr}");
+    assert!(!stderr.contains("unknown field `values`") && !stderr.contains("unknown field `scale`"), "{stderr}");
+    assert_eq!(stderr.matches("error: ").count(), 2, "{stderr}");
+}
+
+#[test]
 fn check_reports_every_unknown_field_of_a_case_at_once_and_no_follow_on_error() {
     let dir = tempfile::tempdir().unwrap();
     let case = std::fs::read_to_string(root().join("cases/goland.toml")).unwrap();

@@ -60,8 +60,8 @@ fn check_spec(path: &Path, text: &str) -> Result<(), CliError> {
 
 /// Every error `parse` finds in `text`, up to [`MAX_ERRORS`]: after an error that names its line,
 /// that line is commented out and the text parsed again, so that an unknown field or a bad
-/// value does not hide the next one. Stops at an error with no line or on a value that spans
-/// lines, or at a missing field that commenting out caused (that one is not reported).
+/// value does not hide the next one. Stops at an error with no line, on a table header or on a
+/// value that spans lines, or at a missing field that commenting out caused (that one is not reported).
 fn every_error<E: Display>(text: &str, parse: impl Fn(&str) -> Result<(), E>, line_of: impl Fn(&E) -> Option<usize>) -> Result<(), CliError>
 where
     CliError: From<E>,
@@ -76,8 +76,13 @@ where
             break;
         }
         // Only a whole `key = value` line is commented out: the rest of a value that spans
-        // lines would read as an error of its own.
-        let line = line_of(&error).filter(|l| (1..=lines.len()).contains(l) && !lines[l - 1].trim_start().starts_with('#') && lines[l - 1].parse::<toml::Table>().is_ok());
+        // lines would read as an error of its own, and the keys of a table header left out
+        // would land in the table above it.
+        let whole_entry = |l: &usize| {
+            let entry = lines[l - 1].trim_start();
+            !entry.starts_with('#') && !entry.starts_with('[') && entry.parse::<toml::Table>().is_ok()
+        };
+        let line = line_of(&error).filter(|l| (1..=lines.len()).contains(l) && whole_entry(l));
         errors.push(error.into());
         let Some(line) = line else { break };
         let entry = &mut lines[line - 1];

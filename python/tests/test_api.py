@@ -87,7 +87,7 @@ def test_speed_lists_and_strings_agree(goland):
     [
         (lambda c: c.with_values({"structure.GJ": -1.0}), "Case.with_values: field `structure.GJ` = -1: must be a finite number > 0"),
         (lambda c: c.with_values({"structure.GJX": 1.0}), "structure.GJX"),
-        (lambda c: barchain.flutter(c, speeds="1:x:1"), "--speeds `1:x:1`: not numbers (expected FROM:TO:STEP in m/s, e.g. 1:300:1)"),
+        (lambda c: barchain.flutter(c, speeds="1:x:1"), "`1:x:1`: not numbers (expected FROM:TO:STEP in m/s, e.g. 1:300:1)"),
         (lambda c: barchain.flutter(c, speeds=[10.0, 5.0]), "speeds[1] = 5"),
         (lambda c: barchain.flutter(c, aero="vlm"), 'aero = "vlm"'),
         (lambda c: barchain.flutter(c, method="p"), "--method p is the SQU p method"),

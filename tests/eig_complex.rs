@@ -65,10 +65,12 @@ fn hessenberg_vectors_have_small_residuals_and_agree_with_the_dense_ones() {
     for n in [2, 5, 12, 24, 60] {
         let a = DMatrix::from_fn(n, n, |_, _| rng.gen_range(-1.0..1.0));
         let ac = a.map(|x| C64::new(x, 0.0));
-        let vectors = HessenbergVectors::new(&a).expect("finite square");
+        let (values, vectors) = eig::eigenvalues_and_vectors(&a).expect("converged");
+        let reference = eig::eigenvalues(&a).expect("converged");
+        assert_eq!(values, reference, "n = {n}: one reduction gives the eigenvalues to the bit");
         let complex = HessenbergVectors::complex(&ac).expect("finite square");
         let norm = a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
-        for lambda in eig::eigenvalues(&a).expect("converged") {
+        for lambda in reference {
             let (v, u) = vectors.pair(lambda).expect("right vector");
             let u = u.expect("left vector");
             assert!((&ac * &v - &v * lambda).norm() <= 1e-9 * norm, "n = {n}: right residual");

@@ -16,9 +16,11 @@ const MAX_BALANCE_SWEEPS: usize = 32;
 /// loops against flushed-to-zero subnormals in the f32 twin, far beyond any useful scaling.
 const MAX_SCALE_STEPS: usize = 64;
 
-/// Balances the row-major `n × n` matrix `a` in place by a power-of-two diagonal similarity.
+/// Balances the row-major `n × n` matrix `a` in place by a power-of-two diagonal similarity
+/// `D⁻¹ A D`; with `scale` (length `≥ n`, holding ones on entry) `D`'s diagonal is multiplied
+/// into it, so that an eigenvector `y` of the balanced matrix is `D y` for `A`.
 /// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
-pub(crate) fn balance<const N: usize>(a: &mut [f64], n_dyn: usize) {
+pub(crate) fn balance<const N: usize>(a: &mut [f64], n_dyn: usize, mut scale: Option<&mut [f64]>) {
     let n = if N == 0 { n_dyn } else { N };
     let sqrdx = RADIX * RADIX;
     for _sweep in 0..MAX_BALANCE_SWEEPS {
@@ -59,6 +61,9 @@ pub(crate) fn balance<const N: usize>(a: &mut [f64], n_dyn: usize) {
                 }
                 for j in 0..n {
                     a[j * n + i] *= f;
+                }
+                if let Some(d) = scale.as_deref_mut() {
+                    d[i] *= f;
                 }
             }
         }

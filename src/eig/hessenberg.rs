@@ -1,4 +1,5 @@
-//! Householder reduction to upper Hessenberg form (EISPACK `orthes`, transformations not kept).
+//! Householder reduction to upper Hessenberg form (EISPACK `orthes`; the reflectors are kept
+//! only on request, for eigenvectors: [`apply_reflectors`] maps a vector of `H` back).
 //!
 //! Step `m` annihilates column `m − 1` below the subdiagonal with the reflector
 //! `P = I − u uᵀ / h`, `h = ½ uᵀu`, applied from both sides (`A ← P A P`). The reflector is
@@ -11,8 +12,10 @@ use super::sign;
 /// similarity; eigenvalues unchanged). Entries below the subdiagonal are set to exactly zero.
 /// `u` and `f` (length `≥ n`) are scratch: contiguous copies of the reflector and of the
 /// row/column products, so that the inner loops run over contiguous row slices.
+/// With `kept` (row-major `n × n`, zero on entry) step `m`'s reflector is stored in row `m`:
+/// `u` in columns `m..n`, `1/h` in column `m − 1` (a skipped step leaves `P = I`: all zero).
 /// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
-pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, u: &mut [f64], f: &mut [f64]) {
+pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, u: &mut [f64], f: &mut [f64], mut kept: Option<&mut [f64]>) {
     let n = if N == 0 { n_dyn } else { N };
     for m in 1..n.saturating_sub(1) {
         let col = m - 1;
@@ -37,6 +40,10 @@ pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, 
         u[m] = um - g;
         let inv_h = 1.0 / h;
         let (u, f) = (&u[m..n], &mut f[m..n]);
+        if let Some(kept) = kept.as_deref_mut() {
+            kept[m * n + m..(m + 1) * n].copy_from_slice(u);
+            kept[m * n + col] = inv_h;
+        }
         // A ← P A on columns m.. (column m − 1 is set analytically below):
         // f_j = (Σ_i u_i a_ij) / h, a_ij −= f_j u_i.
         f.fill(0.0);
@@ -69,6 +76,24 @@ pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, 
         a[m * n + col] = scale * g;
         for i in m + 1..n {
             a[i * n + col] = 0.0;
+        }
+    }
+}
+
+/// `x ← Q x` for the `Q = P₁ P₂ ⋯ P_{n−2}` of `H = Qᵀ A Q`, from the reflectors kept by
+/// [`reduce_to_hessenberg`] (`O(n²)`, no `Q` formed). `x` is complex, as split parts.
+pub(crate) fn apply_reflectors(kept: &[f64], n: usize, re: &mut [f64], im: &mut [f64]) {
+    for m in (1..n.saturating_sub(1)).rev() {
+        let (u, inv_h) = (&kept[m * n + m..(m + 1) * n], kept[m * n + m - 1]);
+        let (mut fr, mut fi) = (0.0, 0.0);
+        for ((&ui, &xr), &xi) in u.iter().zip(&re[m..n]).zip(&im[m..n]) {
+            fr += ui * xr;
+            fi += ui * xi;
+        }
+        (fr, fi) = (fr * inv_h, fi * inv_h);
+        for ((&ui, xr), xi) in u.iter().zip(&mut re[m..n]).zip(&mut im[m..n]) {
+            *xr -= fr * ui;
+            *xi -= fi * ui;
         }
     }
 }

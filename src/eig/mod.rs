@@ -30,6 +30,7 @@ use nalgebra::{Complex, DMatrix};
 use thiserror::Error;
 
 pub use complex_qr::hessenberg_eigenvalues;
+use vector::Reduction;
 pub use vector::{eigenvector, HessenbergVectors, INVERSE_ITERATION_CAP};
 
 /// Why an eigenvalue computation failed.
@@ -114,15 +115,17 @@ pub fn eigenvalues_in_place_with_cap(
         return Err(EigError::NonFinite);
     }
     match n {
-        6 => kernel::<6>(a, n, out_re, out_im, max_sweeps),
-        12 => kernel::<12>(a, n, out_re, out_im, max_sweeps),
-        _ => kernel::<0>(a, n, out_re, out_im, max_sweeps),
+        6 => kernel::<6>(a, n, out_re, out_im, max_sweeps, None),
+        12 => kernel::<12>(a, n, out_re, out_im, max_sweeps, None),
+        _ => kernel::<0>(a, n, out_re, out_im, max_sweeps, None),
     }
 }
 
 /// The three stages. `N` is the order when it is fixed at compile time — the sizes the screen
 /// uses most, 6 (3-mode SQU) and 12 (3-mode lag-state) — and 0 for any order `n`: a constant
-/// order lets the compiler fold the index arithmetic (≈ 20 % fewer instructions).
+/// order lets the compiler fold the index arithmetic (≈ 20 % fewer instructions). With `keep`,
+/// the balancing scales, the reflectors of `Q` and the Hessenberg form are kept for eigenvectors
+/// (the same operations on `a`, so the same eigenvalues to the bit).
 #[inline(always)]
 fn kernel<const N: usize>(
     a: &mut [f64],
@@ -130,10 +133,41 @@ fn kernel<const N: usize>(
     out_re: &mut [f64],
     out_im: &mut [f64],
     max_sweeps: usize,
+    mut keep: Option<&mut Reduction>,
 ) -> Result<usize, EigError> {
-    balance::balance::<N>(a, n);
-    hessenberg::reduce_to_hessenberg::<N>(a, n, out_re, out_im);
+    balance::balance::<N>(a, n, keep.as_deref_mut().map(|k| &mut k.scale[..]));
+    hessenberg::reduce_to_hessenberg::<N>(a, n, out_re, out_im, keep.as_deref_mut().map(|k| &mut k.reflectors[..]));
+    if let Some(k) = keep {
+        k.h.copy_from_slice(a);
+    }
     francis::francis_eigenvalues::<N>(a, n, out_re, out_im, max_sweeps)
+}
+
+/// Eigenvalues of a real square matrix (as [`eigenvalues`], the same values to the bit) and its
+/// eigenvector solver, both from ONE balancing + Hessenberg reduction (§F5: the lag-state
+/// solver needs both at every speed).
+///
+/// # Errors
+/// As [`eigenvalues`].
+pub fn eigenvalues_and_vectors(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, HessenbergVectors), EigError> {
+    let n = a.nrows();
+    if a.ncols() != n {
+        return Err(EigError::Dimension { n, matrix_len: a.len(), out_re_len: n, out_im_len: n });
+    }
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(EigError::NonFinite);
+    }
+    let mut buf: Vec<f64> = a.transpose().as_slice().to_vec();
+    let mut keep = Reduction::new(n);
+    let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+    let cap = max_sweeps(n);
+    match n {
+        6 => kernel::<6>(&mut buf, n, &mut re, &mut im, cap, Some(&mut keep)),
+        12 => kernel::<12>(&mut buf, n, &mut re, &mut im, cap, Some(&mut keep)),
+        _ => kernel::<0>(&mut buf, n, &mut re, &mut im, cap, Some(&mut keep)),
+    }?;
+    let values = re.into_iter().zip(im).map(|(r, i)| Complex::new(r, i)).collect();
+    Ok((values, HessenbergVectors::from_reduction(keep)))
 }
 
 /// Eigenvalues of a square matrix (convenience wrapper of [`eigenvalues_in_place`]; allocates).

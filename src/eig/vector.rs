@@ -34,26 +34,49 @@ pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Com
     iterate(&lu, norm, |v| residual(&a, a.nrows(), lambda, v, false), |v| lu.solve(v)).map(fix_phase)
 }
 
-/// A matrix reduced once to upper Hessenberg form `H = Qᴴ A Q` (`Q` unitary), so that each
-/// eigenvector costs `O(n²)` instead of a dense `O(n³)` factorisation: `A − λI` becomes
-/// `Q (H − λI) Qᴴ`, whose LU has one subdiagonal (LAPACK `hsein`'s route). Same start vectors,
-/// pivot floor, step cap and residual test (`‖·‖₂` is unitarily invariant) as [`eigenvector`],
-/// with `‖A‖₁` of the original matrix in the tolerances.
+/// A matrix reduced once to upper Hessenberg form `H = Qᴴ B Q` (`Q` unitary) of `B = D⁻¹ A D`
+/// (`D` the power-of-two balancing of a real `A`, the identity for a complex one), so that each
+/// eigenvector costs `O(n²)` instead of a dense `O(n³)` factorisation: `B − λI` becomes
+/// `Q (H − λI) Qᴴ`, whose LU has one subdiagonal (LAPACK `hsein`'s route), and a vector `y` of
+/// `H` is `D Q y` for `A` (`D⁻¹ Q y` for `Aᵀ`). Same start vectors, pivot floor, step cap and
+/// residual test (`‖·‖₂` is unitarily invariant) as [`eigenvector`], relative to `‖A‖₁` of the
+/// complex matrix or `‖H‖₁` of the balanced real one (the matrix its eigenvalues came from).
 pub struct HessenbergVectors {
-    q: DMatrix<Complex<f64>>,
+    q: Basis,
     h: DMatrix<Complex<f64>>,
     norm: f64,
 }
 
+/// The map `y ↦ x` from a vector of `H` to one of the reduced matrix.
+enum Basis {
+    /// `x = Q y` (complex matrices).
+    Complex(DMatrix<Complex<f64>>),
+    /// `x = D Q y` (`D⁻¹ Q y` for `Aᵀ`) with a real `Q` kept as its reflectors (real matrices).
+    Real { reflectors: Vec<f64>, scale: Vec<f64> },
+}
+
+/// What [`super::eigenvalues_and_vectors`] keeps of its reduction (row-major buffers): the
+/// balancing scales, the Householder reflectors of `Q` and the Hessenberg form.
+pub(crate) struct Reduction {
+    pub(crate) scale: Vec<f64>,
+    pub(crate) reflectors: Vec<f64>,
+    pub(crate) h: Vec<f64>,
+}
+
+impl Reduction {
+    /// Unit scales, no reflectors yet, `H` to be filled.
+    pub(crate) fn new(n: usize) -> Self {
+        Reduction { scale: vec![1.0; n], reflectors: vec![0.0; n * n], h: vec![0.0; n * n] }
+    }
+}
+
 impl HessenbergVectors {
-    /// Reduces a real square matrix; `None` for a non-square, empty or non-finite one.
-    pub fn new(a: &DMatrix<f64>) -> Option<Self> {
-        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
-        let complexify = |m: DMatrix<f64>| m.map(|x| Complex::new(x, 0.0));
-        Some(HessenbergVectors { q: complexify(q), h: complexify(h), norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())) })
+    /// The vectors of a real matrix from its kept reduction.
+    pub(crate) fn from_reduction(r: Reduction) -> Self {
+        let n = r.scale.len();
+        let complexify = |m: &[f64]| DMatrix::from_fn(n, n, |i, j| Complex::new(m[i * n + j], 0.0));
+        let norm = one_norm((0..n).map(|j| (0..n).map(|i| r.h[i * n + j].abs()).sum()));
+        HessenbergVectors { q: Basis::Real { reflectors: r.reflectors, scale: r.scale }, h: complexify(&r.h), norm }
     }
 
     /// Reduces a complex square matrix (right eigenvectors only); `None` as for [`Self::new`].
@@ -62,7 +85,7 @@ impl HessenbergVectors {
             return None;
         }
         let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
-        Some(HessenbergVectors { q, h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
+        Some(HessenbergVectors { q: Basis::Complex(q), h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
     }
 
     /// Every eigenvalue of `A` (complex Hessenberg QR, [`super::hessenberg_eigenvalues`]);
@@ -76,7 +99,25 @@ impl HessenbergVectors {
     pub fn right(&self, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
         let (lu, norm) = self.factor(lambda)?;
         let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
-        Some(fix_phase(&self.q * right))
+        Some(self.original(right, false))
+    }
+
+    /// `D Q y` (or `D⁻¹ Q y` for a vector of `Aᵀ`), at unit norm and with the phase fixed.
+    fn original(&self, y: Vector, transposed: bool) -> Vector {
+        match &self.q {
+            Basis::Complex(q) => fix_phase(q * y),
+            Basis::Real { reflectors, scale } => {
+                let n = scale.len();
+                let (mut re, mut im): (Vec<f64>, Vec<f64>) = y.iter().map(|z| (z.re, z.im)).unzip();
+                super::hessenberg::apply_reflectors(reflectors, n, &mut re, &mut im);
+                let x = Vector::from_fn(n, |i, _| {
+                    let d = if transposed { 1.0 / scale[i] } else { scale[i] };
+                    Complex::new(d * re[i], d * im[i])
+                });
+                let norm = x.norm();
+                fix_phase(x / Complex::new(norm, 0.0))
+            }
+        }
     }
 
     /// `H − λI` factored, with the tolerance scale `max(‖A‖₁, |λ|)`.
@@ -92,13 +133,13 @@ impl HessenbergVectors {
     /// the same `lambda` (the conjugate of the left eigenvector: `uᵀ A = λ uᵀ`), from one
     /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
     /// does not converge; the left one is `None` alone when only it does not.
-    /// (For a real `A`, made by [`Self::new`].)
+    /// (For a real `A`, made by [`super::eigenvalues_and_vectors`].)
     pub fn pair(&self, lambda: Complex<f64>) -> Option<(Vector, Option<Vector>)> {
         let (lu, norm) = self.factor(lambda)?;
         let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
-        // Aᵀ = Q Hᵀ Qᵀ for a real Q: the left vector of A is Q times that of H.
+        // Aᵀ = D⁻¹ Q Hᵀ Qᵀ D for a real Q: the left vector of A is D⁻¹ Q times that of H.
         let left = iterate(&lu, norm, |w| residual(&self.h, 1, lambda, w, true), |w| lu.solve_transposed(w));
-        Some((fix_phase(&self.q * right), left.map(|w| fix_phase(&self.q * w))))
+        Some((self.original(right, false), left.map(|w| self.original(w, true))))
     }
 }
 
@@ -176,15 +217,17 @@ fn start_vector(n: usize, start: usize) -> DVector<Complex<f64>> {
 }
 
 /// Scales `v` so that its largest-modulus component is real and positive.
+/// The largest component is found by `|z|²` (no `hypot` per component: `v` has unit norm,
+/// so `|z|² ≤ 1` cannot overflow, and the largest `|z|² ≥ 1/n` is far from underflow).
 fn fix_phase(v: DVector<Complex<f64>>) -> DVector<Complex<f64>> {
-    let (mut big, mut big_norm) = (Complex::new(0.0, 0.0), 0.0);
+    let (mut big, mut big_sqr) = (Complex::new(0.0, 0.0), 0.0);
     for z in v.iter() {
-        let norm = z.norm();
-        if norm > big_norm {
-            (big, big_norm) = (*z, norm);
+        let sqr = z.norm_sqr();
+        if sqr > big_sqr {
+            (big, big_sqr) = (*z, sqr);
         }
     }
-    let phase = big.conj() / big_norm;
+    let phase = big.conj() / big.norm();
     v * phase
 }
 

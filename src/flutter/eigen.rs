@@ -22,6 +22,15 @@ pub fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
     })
 }
 
+/// [`real_eigenvalues`] and the eigenvector solver of the same matrix from one reduction
+/// ([`crate::eig::eigenvalues_and_vectors`]); a non-finite matrix is [`FlutterError::SingularMass`].
+pub fn real_eigen_with_vectors(a: &DMatrix<f64>) -> Result<(Vec<C64>, crate::eig::HessenbergVectors), FlutterError> {
+    crate::eig::eigenvalues_and_vectors(a).map_err(|e| match e {
+        crate::eig::EigError::NonFinite => FlutterError::SingularMass,
+        _ => FlutterError::NotConverged { what: "real Francis QR", iterations: crate::eig::max_sweeps(a.nrows()) },
+    })
+}
+
 /// The error of an eigenvector that [`crate::eig`]'s inverse iteration did not resolve to its
 /// residual tolerance (tracking needs every oscillatory root's shape, §F5).
 pub fn vector_not_converged() -> FlutterError {

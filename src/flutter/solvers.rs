@@ -1,7 +1,7 @@
 //! Branch solvers: the state-space "p" method (SQU companion §F2, lag states §F4) and the
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
-use super::eigen::{complexify, real_eigenvalues, vector_not_converged, C64};
+use super::eigen::{complexify, real_eigen_with_vectors, real_eigenvalues, vector_not_converged, C64};
 use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
@@ -36,8 +36,8 @@ fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative:
     let n = model.n_modes();
     let tol = model.oscillatory_threshold_rad_s();
     let mut roots = Vec::new();
-    let vectors = crate::eig::HessenbergVectors::new(&a).ok_or(FlutterError::SingularMass)?;
-    for s in real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol) {
+    let (values, vectors) = real_eigen_with_vectors(&a)?;
+    for s in values.into_iter().filter(|s| s.im > tol) {
         let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
         let slope = u.and_then(|u| {
             let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);

@@ -11,7 +11,8 @@
 //! Right eigenvectors for a known eigenvalue come from complex inverse iteration: dense
 //! ([`eigenvector`]) or, for many eigenvalues of one matrix, on its Hessenberg form
 //! ([`HessenbergVectors`], `O(n²)` per vector, left vectors too) — what the lag-state and p-k
-//! solvers use for MAC tracking and `ds/dU` (§F5). Complex matrices (p-k, §F3) get their
+//! solvers use for MAC tracking and `ds/dU` (§F5); for a real matrix
+//! [`eigenvalues_and_vectors`] gives both from one balancing + reduction. Complex matrices (p-k, §F3) get their
 //! eigenvalues from the same Hessenberg form by a shifted complex QR
 //! ([`hessenberg_eigenvalues`]) and their right eigenvectors from
 //! [`HessenbergVectors::complex`]. Every vector is accepted by its residual; one that does not

@@ -79,7 +79,8 @@ impl HessenbergVectors {
         HessenbergVectors { q: Basis::Real { reflectors: r.reflectors, scale: r.scale }, h: complexify(&r.h), norm }
     }
 
-    /// Reduces a complex square matrix (right eigenvectors only); `None` as for [`Self::new`].
+    /// Reduces a complex square matrix (right eigenvectors only); `None` for a non-square,
+    /// empty or non-finite one.
     pub fn complex(a: &DMatrix<Complex<f64>>) -> Option<Self> {
         if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
             return None;
@@ -120,7 +121,7 @@ impl HessenbergVectors {
         }
     }
 
-    /// `H − λI` factored, with the tolerance scale `max(‖A‖₁, |λ|)`.
+    /// `H − λI` factored, with the tolerance scale `max(norm, |λ|)` (`norm` as in the type's doc).
     fn factor(&self, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
         if !lambda.re.is_finite() || !lambda.im.is_finite() {
             return None;

@@ -7,6 +7,7 @@
 //! allocates nothing.
 
 use super::sign;
+use nalgebra::Complex;
 
 /// Reduces the row-major `n × n` matrix `a` in place to upper Hessenberg form (orthogonal
 /// similarity; eigenvalues unchanged). Entries below the subdiagonal are set to exactly zero.
@@ -81,19 +82,17 @@ pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, 
 }
 
 /// `x ← Q x` for the `Q = P₁ P₂ ⋯ P_{n−2}` of `H = Qᵀ A Q`, from the reflectors kept by
-/// [`reduce_to_hessenberg`] (`O(n²)`, no `Q` formed). `x` is complex, as split parts.
-pub(crate) fn apply_reflectors(kept: &[f64], n: usize, re: &mut [f64], im: &mut [f64]) {
+/// [`reduce_to_hessenberg`] (`O(n²)`, no `Q` formed; `x` complex, `Q` real).
+pub(crate) fn apply_reflectors(kept: &[f64], n: usize, x: &mut [Complex<f64>]) {
     for m in (1..n.saturating_sub(1)).rev() {
         let (u, inv_h) = (&kept[m * n + m..(m + 1) * n], kept[m * n + m - 1]);
-        let (mut fr, mut fi) = (0.0, 0.0);
-        for ((&ui, &xr), &xi) in u.iter().zip(&re[m..n]).zip(&im[m..n]) {
-            fr += ui * xr;
-            fi += ui * xi;
+        let mut f = Complex::new(0.0, 0.0);
+        for (&ui, xi) in u.iter().zip(&x[m..n]) {
+            f += xi * ui;
         }
-        (fr, fi) = (fr * inv_h, fi * inv_h);
-        for ((&ui, xr), xi) in u.iter().zip(&mut re[m..n]).zip(&mut im[m..n]) {
-            *xr -= fr * ui;
-            *xi -= fi * ui;
+        f *= inv_h;
+        for (&ui, xi) in u.iter().zip(&mut x[m..n]) {
+            *xi -= f * ui;
         }
     }
 }

@@ -108,13 +108,11 @@ impl HessenbergVectors {
         match &self.q {
             Basis::Complex(q) => fix_phase(q * y),
             Basis::Real { reflectors, scale } => {
-                let n = scale.len();
-                let (mut re, mut im): (Vec<f64>, Vec<f64>) = y.iter().map(|z| (z.re, z.im)).unzip();
-                super::hessenberg::apply_reflectors(reflectors, n, &mut re, &mut im);
-                let x = Vector::from_fn(n, |i, _| {
-                    let d = if transposed { 1.0 / scale[i] } else { scale[i] };
-                    Complex::new(d * re[i], d * im[i])
-                });
+                let mut x = y;
+                super::hessenberg::apply_reflectors(reflectors, scale.len(), x.as_mut_slice());
+                for (xi, &d) in x.iter_mut().zip(scale) {
+                    *xi *= if transposed { 1.0 / d } else { d };
+                }
                 let norm = x.norm();
                 fix_phase(x / Complex::new(norm, 0.0))
             }

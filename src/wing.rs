@@ -31,6 +31,16 @@ pub struct WingModel {
 impl WingModel {
     /// Discretise, extract `case.analysis.modes` modes (banded solver) and build the modal
     /// model for a strip theory.
+    ///
+    /// ```
+    /// use barchain::{Case, StripTheory, WingModel};
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let wing = WingModel::build(&Case::load(path.as_ref())?, StripTheory::Sst)?;
+    /// let first = &wing.modes.info[0];
+    /// assert_eq!(first.label, "1B"); // theory.md §V: 7.85 Hz uncoupled, lower with the CG offset
+    /// assert!((7.0..8.0).contains(&first.frequency_hz));
+    /// # Ok::<(), barchain::Error>(())
+    /// ```
     pub fn build(case: &Case, theory: StripTheory) -> Result<WingModel, Error> {
         WingModel::assemble(case, theory, None, None)
     }

@@ -144,6 +144,16 @@ impl Case {
 
     /// Set a numeric field. Counts must be whole numbers. Range checks happen in
     /// [`Case::validate`], which callers run after all overrides.
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let mut case = barchain::Case::load(path.as_ref())?;
+    /// let gj = case.get("structure.GJ")?;
+    /// case.set("structure.GJ", 1.1 * gj)?; // torsion 10 % stiffer
+    /// case.validate()?;
+    /// assert!(case.set("structure.G", 1.0).is_err()); // unknown fields are refused by name
+    /// # Ok::<(), barchain::CaseError>(())
+    /// ```
     pub fn set(&mut self, path: &str, value: f64) -> Result<(), CaseError> {
         match self.slot(path)? {
             Slot::Real(v) => *v = value,

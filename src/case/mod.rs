@@ -73,6 +73,14 @@ fn line_suffix(line: Option<usize>) -> String {
 
 impl Case {
     /// Read, parse and validate a case file.
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let case = barchain::Case::load(path.as_ref())?;
+    /// assert_eq!(case.name, "Goland wing");
+    /// assert_eq!(case.get("structure.GJ")?, 987_600.0); // N·m²
+    /// # Ok::<(), barchain::CaseError>(())
+    /// ```
     pub fn load(path: &Path) -> Result<Case, CaseError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| CaseError::Io { file: path.to_owned(), source })?;
@@ -87,7 +95,18 @@ impl Case {
         Ok(case)
     }
 
-    /// Load a case and apply `key=value` overrides (`--set`), then validate.
+    /// Load a case and apply `key=value` overrides (`--set`), then validate; a value out of
+    /// range is reported against the override.
+    ///
+    /// ```
+    /// use barchain::Case;
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let case = Case::load_with_overrides(path.as_ref(), &["structure.GJ=1.1e6".into()])?;
+    /// assert_eq!(case.get("structure.GJ")?, 1.1e6);
+    /// let refused = Case::load_with_overrides(path.as_ref(), &["structure.GJ=-1".into()]);
+    /// assert!(refused.unwrap_err().to_string().contains("structure.GJ"));
+    /// # Ok::<(), barchain::CaseError>(())
+    /// ```
     pub fn load_with_overrides(path: &Path, overrides: &[String]) -> Result<Case, CaseError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| CaseError::Io { file: path.to_owned(), source })?;

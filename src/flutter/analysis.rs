@@ -158,6 +158,20 @@ impl Stability {
 pub const CROSSING_TOLERANCE_M_S: f64 = 1e-7;
 
 /// Follow every mode of `model` over `speeds` (ascending, > 0) with `method`.
+///
+/// ```
+/// use barchain::{analyse, Case, Method, StripTheory, WingModel};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+/// let mut case = Case::load(path.as_ref())?;
+/// case.analysis.segments = 40;
+/// let wing = WingModel::build(&case, StripTheory::Sst)?;
+/// let speeds: Vec<f64> = (1..=60).map(|i| 5.0 * i as f64).collect(); // 5 … 300 m/s
+/// let result = analyse(&wing.model, Method::Pk, &speeds)?;
+/// let (flutter, divergence) = (result.flutter().unwrap(), result.divergence_m_s.unwrap());
+/// assert!(flutter.speed_m_s < divergence); // theory.md §V row V1: 137.1 and 253.9 m/s
+/// assert!(analyse(&wing.model, Method::Pk, &[200.0, 100.0]).is_err()); // speeds must ascend
+/// # Ok::<(), barchain::Error>(())
+/// ```
 pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Stability, FlutterError> {
     check_speeds(speeds)?;
     let flow = method.flow();

@@ -68,6 +68,28 @@ pub struct RunStart<'a> {
 /// input check); `on_start` is told what the run will do before the first chunk, and
 /// `on_chunk(done, total)` is called after each chunk is evaluated and may stop the run by
 /// returning an error (chunks already written stay written).
+///
+/// ```
+/// use barchain::{run_spec, BackendChoice, RunOptions, Shard, SweepRun, SweepSpec, WriteMode};
+/// let dir = tempfile::tempdir()?;
+/// let case = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+/// let spec_file = dir.path().join("spec.toml");
+/// let axis = "[[axis]]\nparam = \"structure.GJ\"\nscale = true\nfrom = 0.9\nto = 1.1\ncount = 2\n";
+/// let text = format!("case = {case:?}\naero = \"sst\"\nflow = \"unsteady\"\nspeeds = {{ from = 10.0, to = 300.0, step = 10.0 }}\nsampling = \"grid\"\ncheck_modes = 0\n{axis}");
+/// std::fs::write(&spec_file, text)?;
+/// let spec = SweepSpec::load(&spec_file)?;
+/// let run = SweepRun {
+///     spec: spec_file.clone(),
+///     out: dir.path().join("out.csv"),
+///     shard: Shard::WHOLE,
+///     mode: WriteMode { inputs: vec![spec_file], ..WriteMode::default() },
+///     options: RunOptions { chunk_size: 1, quiet: true },
+/// };
+/// let outcome = run_spec(&run, &spec, BackendChoice::Cpu, |_| {}, |_, _| Ok(()))?;
+/// assert_eq!(outcome.evaluated, 2);
+/// assert_eq!(outcome.manifest.unwrap().counts.designs, 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn run_spec(
     run: &SweepRun,
     spec: &SweepSpec,

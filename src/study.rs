@@ -21,7 +21,7 @@ pub fn method_for(method: Option<Method>, flow: Flow) -> Result<Method, Error> {
 }
 
 /// The speeds of `range` [m/s], a zero first speed moved to 1 mm/s (the solvers scale by `U`).
-pub fn speed_grid(range: SpeedRange) -> Vec<f64> {
+pub(crate) fn speed_grid(range: SpeedRange) -> Vec<f64> {
     SpeedRange { from: range.from.max(1e-3), ..range }.speeds_m_s()
 }
 

@@ -56,7 +56,7 @@ impl WingModel {
 
     /// [`WingModel::rebuild`] with the modes of the nearby `case` given (continued along their
     /// derivatives, theory.md §G5) instead of solved.
-    pub fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<WingModel, Error> {
+    pub(crate) fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<WingModel, Error> {
         WingModel::assemble(case, theory, Some(self), Some(modes))
     }
 

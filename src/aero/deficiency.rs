@@ -20,18 +20,18 @@ impl LiftDeficiency {
     }
 
     /// Steady part `1 − Σ A_j`.
-    pub fn steady_part(&self) -> f64 {
+    pub(crate) fn steady_part(&self) -> f64 {
         1.0 - self.weights.iter().sum::<f64>()
     }
 
     /// `C(ik)` for harmonic motion at reduced frequency `k` (§A4, frequency domain).
-    pub fn at_reduced_frequency(&self, k: f64) -> Complex<f64> {
+    pub(crate) fn at_reduced_frequency(&self, k: f64) -> Complex<f64> {
         let ik = Complex::new(0.0, k);
         self.at_laplace(ik)
     }
 
     /// `C(p̄)` at a complex reduced Laplace variable `p̄ = s c_r / 2U`.
-    pub fn at_laplace(&self, p: Complex<f64>) -> Complex<f64> {
+    pub(crate) fn at_laplace(&self, p: Complex<f64>) -> Complex<f64> {
         let mut c = Complex::new(self.steady_part(), 0.0);
         for (a, b) in self.weights.iter().zip(&self.poles) {
             c += a * b / (p + b);

@@ -23,11 +23,11 @@ pub struct Planform3d {
     /// `η`.
     pub aspect_ratio: f64,
     /// `η̄ = η cos² Λ`.
-    pub normal_aspect_ratio: f64,
+    pub(crate) normal_aspect_ratio: f64,
     /// `cos Λ`.
     pub cos_sweep: f64,
     /// `sin Λ`.
-    pub sin_sweep: f64,
+    pub(crate) sin_sweep: f64,
     /// Edge-velocity factor `e`.
     pub edge_factor: f64,
 }
@@ -67,7 +67,7 @@ impl Planform3d {
     }
 
     /// Jones' edge-corrected lift-slope ratio `K = η̄ / (e η̄ + 2 cos Λ)` (§A3.1).
-    pub fn jones_ratio(&self) -> f64 {
+    pub(crate) fn jones_ratio(&self) -> f64 {
         self.normal_aspect_ratio / (self.edge_factor * self.normal_aspect_ratio + 2.0 * self.cos_sweep)
     }
 
@@ -78,7 +78,7 @@ impl Planform3d {
     }
 
     /// Spanwise mean of [`Planform3d::mst_kappa`].
-    pub fn mst_mean(&self) -> f64 {
+    pub(crate) fn mst_mean(&self) -> f64 {
         span_mean(|eta| self.mst_kappa(eta))
     }
 

@@ -28,7 +28,7 @@ use std::f64::consts::PI;
 use thiserror::Error;
 
 /// Largest admissible magnitude of the quarter-chord sweep \[deg\].
-pub const MAX_SWEEP_DEG: f64 = 75.0;
+pub(crate) const MAX_SWEEP_DEG: f64 = 75.0;
 /// Largest lattice the dense solver accepts (panels per semi-span); keeps a solve near 1 s.
 pub const MAX_PANELS: usize = 2000;
 
@@ -138,13 +138,13 @@ impl Planform {
     }
 
     /// Streamwise chord at span station `y_m` \[m\] (linear taper).
-    pub fn chord_at(&self, y_m: f64) -> f64 {
+    pub(crate) fn chord_at(&self, y_m: f64) -> f64 {
         self.root_chord_m + (self.tip_chord_m - self.root_chord_m) * y_m / self.semi_span_m
     }
 
     /// Leading-edge position at span station `y_m` \[m\], root leading edge at `x = 0`:
     /// `x_LE = y tan Λ_LE` with `tan Λ_LE = tan Λ_c/4 + (c_r − c_t) / (4 l)`.
-    pub fn leading_edge_x_at(&self, y_m: f64) -> f64 {
+    pub(crate) fn leading_edge_x_at(&self, y_m: f64) -> f64 {
         let tan_le = self.sweep_deg.to_radians().tan()
             + (self.root_chord_m - self.tip_chord_m) / (4.0 * self.semi_span_m);
         y_m * tan_le

@@ -154,13 +154,13 @@ impl Case {
     }
 
     /// Sweep angle `Λ` [rad].
-    pub fn sweep_rad(&self) -> f64 {
+    pub(crate) fn sweep_rad(&self) -> f64 {
         self.wing.sweep_deg.to_radians()
     }
 }
 
 /// Split `key=value` into a field path and a finite number.
-pub fn parse_override(text: &str) -> Result<(&str, f64), CaseError> {
+pub(crate) fn parse_override(text: &str) -> Result<(&str, f64), CaseError> {
     let bad = |reason: &str| CaseError::BadOverride { text: text.to_owned(), reason: reason.to_owned() };
     let (key, value) = text.split_once('=').ok_or_else(|| bad("expected FIELD=VALUE"))?;
     let value: f64 = value.trim().parse().map_err(|_| bad("the value is not a number"))?;

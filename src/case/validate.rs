@@ -12,9 +12,9 @@ pub const MAX_MODES: usize = 40;
 /// `EI/(mass·l⁴)`, torsion `GJ/(inertia·l²)`, over every station) that f64 eigen solutions of
 /// the chain resolve: the chain's own spread (about `n⁴` between its lowest and highest modes)
 /// takes the rest of the 16 digits.
-pub const MAX_STIFFNESS_RATIO: f64 = 1e8;
+pub(crate) const MAX_STIFFNESS_RATIO: f64 = 1e8;
 /// Largest point mass (inertia) relative to the wing's lightest mass (inertia) per length × span.
-pub const MAX_POINT_MASS_RATIO: f64 = 1e6;
+pub(crate) const MAX_POINT_MASS_RATIO: f64 = 1e6;
 
 fn invalid(field: &str, value: impl std::fmt::Display, allowed: &str) -> CaseError {
     CaseError::Invalid {
@@ -237,7 +237,7 @@ pub fn validate_work(speeds: usize, modes: usize) -> Result<(), String> {
 }
 
 /// 1-based line of a dotted field path (`structure.station.2.EI`) in TOML text, if found.
-pub fn find_line(text: &str, field: &str) -> Option<usize> {
+pub(crate) fn find_line(text: &str, field: &str) -> Option<usize> {
     let mut table = String::new();
     let mut array_counts: std::collections::HashMap<String, usize> = Default::default();
     for (n, raw) in text.lines().enumerate() {

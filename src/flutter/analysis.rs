@@ -145,7 +145,7 @@ impl Stability {
     /// The speed [m/s] below which [`Stability::margin_from`] takes its samples: the first onset
     /// or divergence, whichever is lower (`∞` when neither); `None` when unstable at the first
     /// speed (no margin).
-    pub fn margin_limit_m_s(&self) -> Option<f64> {
+    pub(crate) fn margin_limit_m_s(&self) -> Option<f64> {
         if self.unstable_at_start.is_some() {
             return None;
         }
@@ -153,9 +153,6 @@ impl Stability {
         Some(onset.into_iter().chain(self.divergence_m_s).fold(f64::INFINITY, f64::min))
     }
 }
-
-/// Crossing speeds are located to this tolerance [m/s] (well inside the 1e-3 m/s asked).
-pub const CROSSING_TOLERANCE_M_S: f64 = 1e-7;
 
 /// Follow every mode of `model` over `speeds` (ascending, > 0) with `method`.
 ///
@@ -185,7 +182,7 @@ pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Sta
 }
 
 /// Speeds must be positive, finite and strictly increasing.
-pub fn check_speeds(speeds: &[f64]) -> Result<(), FlutterError> {
+pub(crate) fn check_speeds(speeds: &[f64]) -> Result<(), FlutterError> {
     if speeds.is_empty() || speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) || speeds.windows(2).any(|w| w[1] <= w[0]) {
         return Err(FlutterError::BadSpeeds);
     }
@@ -195,7 +192,7 @@ pub fn check_speeds(speeds: &[f64]) -> Result<(), FlutterError> {
 const LOST: &str = " lost from ";
 
 /// What the stability core needs to know of a model besides its solver.
-pub struct Core<'a> {
+pub(crate) struct Core<'a> {
     /// Mode labels, one per branch.
     pub labels: &'a [String],
     /// Reference chord of the reduced frequency [m].
@@ -209,7 +206,7 @@ impl Core<'_> {
     /// `speeds` by `solver`, every crossing, the start-of-range instability, the margin, and the
     /// tracking-free check against the largest real part of every oscillatory root at the
     /// samples ([`BranchSolver::extremes`]; skipped for solvers that do not see all roots).
-    pub fn assess<S: BranchSolver + ?Sized>(&self, solver: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<Stability, S::Error> {
+    pub(crate) fn assess<S: BranchSolver + ?Sized>(&self, solver: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<Stability, S::Error> {
         let params = StabilityParams::default();
         let mut continuation = continue_branches(solver, speeds, starts, &params)?;
         let found = locate_crossings(solver, &mut continuation, speeds[0], &params)?;
@@ -239,7 +236,7 @@ impl Core<'_> {
 
     /// Replaces the locus and the lost-mode warnings of `out` by those of the p-k branches
     /// followed by `pk` (the crossings stay the lag-state ones, which p-k shares exactly).
-    pub fn use_pk_locus<S: BranchSolver + ?Sized>(&self, out: &mut Stability, pk: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<(), S::Error> {
+    pub(crate) fn use_pk_locus<S: BranchSolver + ?Sized>(&self, out: &mut Stability, pk: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<(), S::Error> {
         let branches = continue_branches(pk, speeds, starts, &StabilityParams::default())?;
         out.locus = self.locus(&branches);
         out.warnings.retain(|w| !w.contains(LOST));
@@ -318,7 +315,7 @@ pub fn max_oscillatory_real(model: &ModalModel, flow: Flow, speeds: &[f64]) -> R
 /// `envelope`, the largest real part of the oscillatory state-space roots, is non-negative —
 /// no tracking involved (§F5); when they are more than a sample gap apart the result is
 /// flagged with a warning.
-pub fn tracking_free_check(speeds: &[f64], envelope: &[f64], out: &mut Stability) {
+pub(crate) fn tracking_free_check(speeds: &[f64], envelope: &[f64], out: &mut Stability) {
     let gap = speeds.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
     let free_first = speeds.iter().zip(envelope).find(|(_, e)| **e >= 0.0).map(|(u, _)| *u);
     let tracked_first = out.flutter().map(|c| c.speed_m_s);

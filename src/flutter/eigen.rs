@@ -9,13 +9,13 @@ use nalgebra::{Complex, DMatrix, DVector};
 pub type C64 = Complex<f64>;
 
 /// A real matrix as complex.
-pub fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
+pub(crate) fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
     a.map(|x| C64::new(x, 0.0))
 }
 
 /// Eigenvalues of a small real matrix by barchain's capped balancing + Hessenberg + Francis
 /// kernel ([`crate::eig`], the f64 twin of the GPU shader).
-pub fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
+pub(crate) fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
     crate::eig::eigenvalues(a).map_err(|_| FlutterError::NotConverged {
         what: "real Francis QR",
         iterations: crate::eig::max_sweeps(a.nrows()),
@@ -24,7 +24,7 @@ pub fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
 
 /// The error of an eigenvector that [`crate::eig`]'s inverse iteration did not resolve to its
 /// residual tolerance (tracking needs every oscillatory root's shape, §F5).
-pub fn vector_not_converged() -> FlutterError {
+pub(crate) fn vector_not_converged() -> FlutterError {
     FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: crate::eig::INVERSE_ITERATION_CAP }
 }
 

@@ -8,13 +8,12 @@ mod model;
 mod solvers;
 mod track;
 
-pub use analysis::{
-    analyse, check_speeds, max_oscillatory_real, tracking_free_check, Core, Crossing, CrossingKind, LocusPoint, Method, Stability,
-    CROSSING_TOLERANCE_M_S,
-};
+pub use analysis::{analyse, max_oscillatory_real, Crossing, CrossingKind, LocusPoint, Method, Stability};
+pub(crate) use analysis::{check_speeds, Core};
 pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
-pub use solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PkSolver};
-pub use track::{illinois, refine_crossing, BracketEnd, BranchSolver, Extremes, Root};
+pub use solvers::{divergence_speed, state_eigenvalues};
+pub(crate) use solvers::{structural_roots, StateSpace, PkSolver};
+pub use track::{BranchSolver, Extremes, Root};
 
 /// Failures of the stability solvers.
 #[derive(Debug, thiserror::Error)]

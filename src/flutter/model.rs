@@ -102,12 +102,12 @@ impl ModalModel {
     }
 
     /// Total mass matrix `M_s − M_0`.
-    pub fn total_mass(&self) -> DMatrix<f64> {
+    pub(crate) fn total_mass(&self) -> DMatrix<f64> {
         &self.structural_mass - &self.aero_mass
     }
 
     /// Steady aeroelastic stiffness `K_s − U² K_2^c` (`C(0) = 1`), whose singularity is divergence.
-    pub fn steady_stiffness(&self, speed_m_s: f64) -> DMatrix<f64> {
+    pub(crate) fn steady_stiffness(&self, speed_m_s: f64) -> DMatrix<f64> {
         &self.structural_stiffness - &self.circulatory_stiffness * (speed_m_s * speed_m_s)
     }
 

@@ -47,7 +47,7 @@ pub trait BranchSolver {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extremes {
     /// The largest `Re s` [1/s] (`−∞` without oscillatory roots).
-    pub max_real: f64,
+    pub(crate) max_real: f64,
     /// The least damping ratio `−Re s/|s|` (`+∞` without oscillatory roots).
     pub min_damping_ratio: f64,
 }
@@ -144,7 +144,7 @@ const MAX_REFINE: usize = 200;
 
 /// One end of a bracket: the abscissa, the function value there and what produced it.
 #[derive(Clone, Debug)]
-pub struct BracketEnd<T> {
+pub(crate) struct BracketEnd<T> {
     /// Abscissa (a speed, m/s).
     pub x: f64,
     /// Function value (a real part, 1/s).
@@ -159,7 +159,7 @@ pub struct BracketEnd<T> {
 /// branch seed); `None` means "undefined here" (a lost branch) and shrinks the bracket towards
 /// the left. Returns the end with the smaller |value|, or `None` when the ends do not bracket
 /// a sign change.
-pub fn illinois<T: Clone, E>(
+pub(crate) fn illinois<T: Clone, E>(
     mut lo: BracketEnd<T>,
     mut hi: BracketEnd<T>,
     tolerance: f64,
@@ -203,7 +203,7 @@ pub fn illinois<T: Clone, E>(
 /// Locate `Re s(U) = 0` on a branch between `(u_lo, root_lo)` and `(u_hi, root_hi)` (where the
 /// sign of `Re s` differs) to `tolerance_m_s`, following the branch from the bracket's left
 /// end. Returns the speed and the root there, or `None` when the ends do not bracket a zero.
-pub fn refine_crossing<S: BranchSolver + ?Sized>(
+pub(crate) fn refine_crossing<S: BranchSolver + ?Sized>(
     solver: &S,
     (u_lo, root_lo): (f64, &Root),
     (u_hi, root_hi): (f64, &Root),

@@ -10,7 +10,7 @@ mod point;
 mod root;
 
 pub use parameter::{Parameter, RELATIVE_STEP};
-pub use point::CriticalPoint;
+pub(crate) use point::CriticalPoint;
 
 use crate::aero::StripTheory;
 use crate::flutter::eigen::C64;
@@ -25,7 +25,7 @@ use std::f64::consts::TAU;
 pub const CROSSING_SEPARATION: f64 = 1e-3;
 /// Smallest accepted dimensionless slope `U ∂Re λ/∂U / |λ|` at the crossing (§G4): below it the
 /// root is tangent to the axis (a hump just appearing or vanishing).
-pub const MIN_CROSSING_SLOPE: f64 = 1e-3;
+pub(crate) const MIN_CROSSING_SLOPE: f64 = 1e-3;
 /// A local damping maximum below the flutter speed under this damping ratio is a hump about to
 /// cross, where the flutter speed jumps (§G4).
 pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
@@ -34,7 +34,7 @@ pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
 /// `h = 1e-4` of the natural scale, about `1e-4 × (second elasticity)` output per relative
 /// change — at most 1e-2 for second elasticities up to 100. A jump `J` (relative) of the
 /// continued root inside the stencil makes them differ by ≈ `J/h`: anything above ≈1e-6 fails.
-pub const STEP_AGREEMENT: f64 = 1e-2;
+pub(crate) const STEP_AGREEMENT: f64 = 1e-2;
 /// Absolute part of the one-sided agreement, in output per relative change of the parameter's
 /// natural scale (the derivative's own scale when it is nearly zero by cancellation).
 pub const ELASTICITY_FLOOR: f64 = 1e-2;
@@ -88,7 +88,7 @@ pub fn gradients(wing: &WingModel, theory: StripTheory, method: Method, stabilit
 
 /// Gradients at a critical point of `wing` (`flow`: lag states for p-k and ss, SQU for p),
 /// for callers that locate the point themselves (a sweep's refined design, §G).
-pub fn gradients_at(wing: &WingModel, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
+pub(crate) fn gradients_at(wing: &WingModel, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
     let mut nonsmooth = point.flutter_nonsmooth.clone();
     let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(wing, flow, u, f, &mut nonsmooth));
     let divergence = point.divergence_m_s.and_then(|u| {
@@ -225,7 +225,7 @@ pub fn column_names(parameters: &[Parameter]) -> Vec<String> {
 }
 
 /// [`column_names`] for parameter names as written (a spec's `gradients`).
-pub fn columns_of<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+pub(crate) fn columns_of<'a>(names: impl IntoIterator<Item = &'a str>) -> Vec<String> {
     names
         .into_iter()
         .flat_map(|name| ["flutter_speed_m_s", "flutter_frequency_hz", "divergence_speed_m_s"].map(|o| format!("d_{o}/d_{name}")))

@@ -6,14 +6,14 @@ use crate::flutter::{LocusPoint, Stability};
 
 /// What a gradient needs from an analysis (a single `analyse` or a sweep's refined design).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct CriticalPoint {
+pub(crate) struct CriticalPoint {
     /// First onset: `(speed [m/s], frequency [Hz])`.
     pub flutter: Option<(f64, f64)>,
     /// Divergence speed [m/s].
     pub divergence_m_s: Option<f64>,
     /// Reasons the flutter point is not smooth (tracking, neighbouring crossings, humps); the
     /// flutter derivatives are null when any is given.
-    pub flutter_nonsmooth: Vec<String>,
+    pub(crate) flutter_nonsmooth: Vec<String>,
 }
 
 impl CriticalPoint {

@@ -10,7 +10,7 @@ use nalgebra::DMatrix;
 /// `∂A/∂U` at speed `u ≠ 0`, exact: `A(U) = A_0 + U A_1 + U² A_2` (§F1, §F4: every entry of
 /// the SQU and lag-state matrices is a polynomial of degree ≤ 2 in `U`), so
 /// `∂A/∂U = [A(u) − A(−u)]/(2u) + [A(u) + A(−u) − 2A(0)]/u`. `None` when `M_s − M_0` is singular.
-pub fn state_matrix_speed_derivative(model: &ModalModel, flow: Flow, u: f64) -> Option<DMatrix<f64>> {
+pub(crate) fn state_matrix_speed_derivative(model: &ModalModel, flow: Flow, u: f64) -> Option<DMatrix<f64>> {
     let plus = model.state_matrix(flow, u)?;
     let minus = model.state_matrix(flow, -u)?;
     let zero = model.state_matrix(flow, 0.0)?;
@@ -20,7 +20,7 @@ pub fn state_matrix_speed_derivative(model: &ModalModel, flow: Flow, u: f64) -> 
 /// `∂λ/∂x = uᵀ (∂A/∂x) v / (uᵀ v)` for a simple eigenvalue `lambda` of the real matrix `a`,
 /// with `A v = λ v` and `Aᵀ u = λ u` (so `uᵀ A = λ uᵀ`, the left eigenvector; §G1). `None`
 /// when either vector cannot be found or `uᵀv` vanishes (a defective, i.e. non-simple, root).
-pub fn eigenvalue_derivative(a: &DMatrix<f64>, da: &DMatrix<f64>, lambda: C64) -> Option<C64> {
+pub(crate) fn eigenvalue_derivative(a: &DMatrix<f64>, da: &DMatrix<f64>, lambda: C64) -> Option<C64> {
     let v = eig::eigenvector(a, lambda)?;
     let u = eig::eigenvector(&a.transpose(), lambda)?;
     let den = u.transpose() * &v;
@@ -35,7 +35,7 @@ pub fn eigenvalue_derivative(a: &DMatrix<f64>, da: &DMatrix<f64>, lambda: C64) -
 /// is at most a quarter as far from `target` as any other (so a small perturbation of the
 /// matrix cannot swap it with a neighbour, §G2). Returns it and its distance to the nearest
 /// other eigenvalue.
-pub fn continuing(values: &[C64], target: C64) -> Option<(C64, f64)> {
+pub(crate) fn continuing(values: &[C64], target: C64) -> Option<(C64, f64)> {
     let (i, best) = values.iter().enumerate().min_by(|a, b| (a.1 - target).norm().total_cmp(&(b.1 - target).norm()))?;
     let near = (best - target).norm();
     let gap = values.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, v)| (v - best).norm()).fold(f64::INFINITY, f64::min);
@@ -50,6 +50,6 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<C64>> {
 
 /// The divergence pencil `K_s⁻¹ K_2^c` (§F2), whose largest positive real eigenvalue `ν` gives
 /// `U_D = ν^{−1/2}`.
-pub fn divergence_pencil(model: &ModalModel) -> Option<DMatrix<f64>> {
+pub(crate) fn divergence_pencil(model: &ModalModel) -> Option<DMatrix<f64>> {
     Some(model.structural_stiffness.clone().try_inverse()? * &model.circulatory_stiffness)
 }

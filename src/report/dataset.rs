@@ -19,7 +19,7 @@ pub struct PlotAxis {
     /// The axis' fields (the first one's column gives the plotted value).
     pub fields: Vec<String>,
     /// Divide the column by this to get the factor (`None`: absolute values).
-    pub factor_of: Option<f64>,
+    pub(crate) factor_of: Option<f64>,
     /// Values drawn on a log scale.
     pub log: bool,
 }
@@ -37,7 +37,7 @@ impl PlotAxis {
 }
 
 /// The unit of a case field's value (theory.md §C; SI, degrees for angles).
-pub fn unit_of(field: &str) -> &'static str {
+pub(crate) fn unit_of(field: &str) -> &'static str {
     let last = field.rsplit('.').next().unwrap_or(field);
     let point = field.contains("point_mass");
     match last {
@@ -83,7 +83,7 @@ impl PlotData {
     }
 
     /// [`PlotData::read`] drawing at most `max_points` rows (every k-th past it).
-    pub fn read_at_most(dataset: &Path, max_points: usize) -> Result<PlotData, SweepError> {
+    pub(crate) fn read_at_most(dataset: &Path, max_points: usize) -> Result<PlotData, SweepError> {
         if !dataset.is_file() {
             return Err(crate::sweep::refused(format!("{}: no such dataset file", dataset.display())));
         }
@@ -119,7 +119,7 @@ impl PlotData {
 
     /// The index of the axis holding `field` (any field of a grouped axis), or a usage error
     /// naming the field and listing the swept ones.
-    pub fn axis_of(&self, field: &str) -> Result<usize, SweepError> {
+    pub(crate) fn axis_of(&self, field: &str) -> Result<usize, SweepError> {
         self.axes.iter().position(|a| a.fields.iter().any(|f| f == field)).ok_or_else(|| {
             let all: Vec<&str> = self.axes.iter().flat_map(|a| a.fields.iter().map(String::as_str)).collect();
             crate::sweep::refused(format!("--x {field}: not a swept field of {}; its swept fields are: {}", self.path.display(), all.join(", ")))
@@ -127,7 +127,7 @@ impl PlotData {
     }
 
     /// `N designs`, or `M drawn, one in k of N designs`.
-    pub fn described(&self) -> String {
+    pub(crate) fn described(&self) -> String {
         match self.stride {
             1 => format!("{} designs", self.total),
             k => format!("{} drawn, one in {k} of {} designs", self.values.len(), self.total),
@@ -135,7 +135,7 @@ impl PlotData {
     }
 
     /// The unstable-mode labels present, sorted (`1T`, `2B` …).
-    pub fn mode_labels(&self) -> Vec<String> {
+    pub(crate) fn mode_labels(&self) -> Vec<String> {
         let mut labels: Vec<String> = self.modes.iter().flatten().cloned().collect();
         labels.sort_unstable();
         labels.dedup();

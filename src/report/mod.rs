@@ -65,7 +65,7 @@ pub struct FlutterReport<'a> {
     /// Warnings.
     pub warnings: &'a [String],
     /// Source of the 3-D scaling.
-    pub kappa_source: &'a str,
+    pub(crate) kappa_source: &'a str,
     /// With `--gradient`: per parameter, `{flutter_speed_m_s, flutter_frequency_hz,
     /// divergence_speed_m_s}` per unit of the field (theory.md §G).
     #[serde(skip_serializing_if = "Option::is_none")]

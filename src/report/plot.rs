@@ -19,7 +19,7 @@ const FONT_CANDIDATES: [&str; 4] = [
 
 /// Register a system TrueType font as "sans-serif" once per process (plotters draws text with
 /// ab_glyph and ships no font of its own).
-pub fn ensure_font() -> Result<(), String> {
+pub(crate) fn ensure_font() -> Result<(), String> {
     static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     REGISTERED
         .get_or_init(|| {

@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Ten distinguishable colours (matplotlib's `tab10`), for categories such as unstable modes.
-pub const CATEGORY_COLOURS: [RGBColor; 10] = [
+pub(crate) const CATEGORY_COLOURS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -19,7 +19,7 @@ pub const CATEGORY_COLOURS: [RGBColor; 10] = [
 ];
 
 /// The colour of category `k` (repeating past ten).
-pub fn category_colour(k: usize) -> RGBColor {
+pub(crate) fn category_colour(k: usize) -> RGBColor {
     CATEGORY_COLOURS[k % CATEGORY_COLOURS.len()]
 }
 
@@ -52,7 +52,7 @@ pub fn tick(v: f64) -> String {
 }
 
 /// The figure format of `path` by its extension: `svg` or `png`, else an error naming both.
-pub fn figure_format(path: &std::path::Path) -> Result<&'static str, String> {
+pub(crate) fn figure_format(path: &std::path::Path) -> Result<&'static str, String> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     match ext.as_str() {
         "svg" => Ok("svg"),
@@ -63,7 +63,7 @@ pub fn figure_format(path: &std::path::Path) -> Result<&'static str, String> {
 
 /// `(lo, hi)` of the finite `values`, widened to a unit interval around a single value, or
 /// `fallback` when there is none.
-pub fn range_of(values: impl IntoIterator<Item = f64>, fallback: (f64, f64)) -> (f64, f64) {
+pub(crate) fn range_of(values: impl IntoIterator<Item = f64>, fallback: (f64, f64)) -> (f64, f64) {
     let (lo, hi) = values
         .into_iter()
         .filter(|v| v.is_finite())
@@ -84,9 +84,9 @@ pub trait Figure {
 /// Backend pixels per figure pixel of an SVG: plotters rounds coordinates to whole backend
 /// pixels, so a slowly varying curve drawn at 1× is visibly stepped; at 4× the steps are a
 /// quarter pixel, and the file keeps its nominal size (the viewBox carries the finer grid).
-pub const SVG_SCALE: u32 = 4;
+pub(crate) const SVG_SCALE: u32 = 4;
 /// Backend pixels per figure pixel of a PNG (a PNG at twice the nominal size).
-pub const PNG_SCALE: u32 = 2;
+pub(crate) const PNG_SCALE: u32 = 2;
 
 /// Writes `figure` of nominal `size` to `path`, SVG or PNG by extension, at full resolution.
 pub fn write_figure(path: &std::path::Path, size: (u32, u32), figure: &impl Figure) -> Result<(), String> {
@@ -110,10 +110,10 @@ pub fn write_figure(path: &std::path::Path, size: (u32, u32), figure: &impl Figu
 }
 
 /// A chart of the line figures: f64 on both axes.
-pub type LineChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub(crate) type LineChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The mesh of a line figure drawn at `k` times its size: axis descriptions, labels, grid.
-pub fn line_mesh<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, x_desc: &str, y_desc: &str, k: u32) -> Result<(), String> {
+pub(crate) fn line_mesh<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, x_desc: &str, y_desc: &str, k: u32) -> Result<(), String> {
     chart
         .configure_mesh()
         .x_desc(x_desc)
@@ -128,7 +128,7 @@ pub fn line_mesh<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, x_d
 }
 
 /// The legend of a line figure drawn at `k` times its size.
-pub fn line_legend<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, position: SeriesLabelPosition, k: u32) -> Result<(), String> {
+pub(crate) fn line_legend<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, position: SeriesLabelPosition, k: u32) -> Result<(), String> {
     chart
         .configure_series_labels()
         .position(position)
@@ -141,7 +141,7 @@ pub fn line_legend<'a, DB: DrawingBackend + 'a>(chart: &mut LineChart<'a, DB>, p
 }
 
 /// A vertical viridis bar from `lo` to `hi` m/s on `area`, titled with the quantity and unit.
-pub fn speed_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, lo: f64, hi: f64, font: u32) -> Result<(), Box<dyn std::error::Error>>
+pub(crate) fn speed_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, lo: f64, hi: f64, font: u32) -> Result<(), Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
 {

@@ -15,7 +15,7 @@ use crate::sweep::SweepError;
 
 /// Most rows a summary plot draws: past it every k-th row is drawn (and the caption says so),
 /// which keeps the figure legible and its memory bounded whatever the design count.
-pub const MAX_PLOTTED_ROWS: usize = 5_000;
+pub(crate) const MAX_PLOTTED_ROWS: usize = 5_000;
 
 /// The flutter speeds of a dataset, with each design's value on every axis (its first field).
 struct Points {

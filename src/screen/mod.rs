@@ -305,7 +305,7 @@ pub fn screen_cpu(model: &ModalModel, flow: Flow, speeds_m_s: &[f64]) -> Vec<Scr
 }
 
 /// One `n_r × n_r` block, row-major, padded to [`MAX_MODES`].
-pub type PackedBlock = [[f32; MAX_MODES]; MAX_MODES];
+pub(crate) type PackedBlock = [[f32; MAX_MODES]; MAX_MODES];
 
 /// The GPU copy of a [`ScaledModel`]: `#[repr(C)]`, only 4-byte scalars and arrays, so its
 /// layout equals the WGSL `PackedModel` struct in `shaders/screen.wgsl` (no padding; 1184 bytes).

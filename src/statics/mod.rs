@@ -25,9 +25,7 @@ mod quasi_linear;
 mod range;
 
 pub use range::{linear_range_warning, DefaultSpeeds, DEFAULT_TOP_FRACTION, LINEAR_DEFLECTION_LIMIT};
-pub use quasi_linear::{
-    effective_inertia_increments, quasi_linear_flutter, SpeedModel, QuasiLinear, QuasiLinearOptions, QuasiLinearResult, WindOffPoint,
-};
+pub use quasi_linear::{effective_inertia_increments, quasi_linear_flutter, QuasiLinear, QuasiLinearOptions, QuasiLinearResult, WindOffPoint};
 
 use crate::aero::{Scaling, StripTheory};
 use crate::case::Case;
@@ -344,7 +342,7 @@ impl StaticProblem {
     /// `f_r = Σ_i l_i g_i (ζ_i^r − x_AC,i θ_i^r)` the generalised force of a unit incidence;
     /// refused at or beyond the model's own (modal) divergence, i.e. where `K_s − U² K_2^c` is
     /// singular or no longer positive on the way from rest.
-    pub fn solve_modal(
+    pub(crate) fn solve_modal(
         &self,
         chain: &BarChain,
         modes: &crate::structure::Modes,

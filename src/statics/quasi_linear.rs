@@ -70,14 +70,12 @@ pub fn effective_inertia_increments(chain: &BarChain, bending_angles: &[f64], in
 
 /// The wing's model at one speed of the quasi-linear analysis.
 #[derive(Clone, Debug)]
-pub struct SpeedModel {
+pub(crate) struct SpeedModel {
     /// The reduced model with the updated inertia and recomputed modes, ordered and signed as
     /// the wind-off modes at rest.
     pub model: ModalModel,
     /// The static response it was built from.
     pub response: StaticResponse,
-    /// `Δμ_i` [kg·m²] per segment.
-    pub inertia_increments: Vec<f64>,
 }
 
 /// Quasi-linear analysis of one wing and incidence: builds, and caches by speed, the model of
@@ -106,7 +104,7 @@ impl<'a> QuasiLinear<'a> {
     /// recomputed modes (matched to the modes at rest by the mass-weighted overlap, sign
     /// included, so the modal coordinates stay comparable from speed to speed for §F5
     /// tracking), and the §A2 airload on them.
-    pub fn model_at(&self, speed_m_s: f64) -> Result<Rc<SpeedModel>, Error> {
+    pub(crate) fn model_at(&self, speed_m_s: f64) -> Result<Rc<SpeedModel>, Error> {
         if let Some((_, m)) = self.cache.borrow().iter().find(|(u, _)| *u == speed_m_s) {
             return Ok(Rc::clone(m));
         }
@@ -135,7 +133,7 @@ impl<'a> QuasiLinear<'a> {
         let modes = aligned_modes(&self.wing.chain, &self.wing.modes, Modes::compute(&chain, count, ModeSolver::Banded)?);
         let mut model = modal_model(&self.wing.case, &chain, &modes, &self.wing.scaling);
         model.labels = self.wing.model.labels.clone();
-        let built = Rc::new(SpeedModel { model, response, inertia_increments: increments });
+        let built = Rc::new(SpeedModel { model, response });
         self.cache.borrow_mut().push((speed_m_s, Rc::clone(&built)));
         Ok(built)
     }

@@ -23,7 +23,7 @@ pub struct DefaultSpeeds {
     /// Ascending speeds [m/s], all at or below the top.
     pub speeds: Vec<f64>,
     /// Top of the range [m/s]: `0.9 U_D`, or half the divergence scan limit without divergence.
-    pub top_m_s: f64,
+    pub(crate) top_m_s: f64,
     /// One sentence that says where the range stops and why.
     pub note: String,
 }

@@ -267,7 +267,7 @@ fn gram_schmidt(x: &mut DMatrix<f64>, m: &Band) {
 }
 
 /// Lowest `count` modes by subspace iteration: `(ω² ascending, mass-normalised χ = (φ, θ))`.
-pub fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
     let n = chain.len();
     let size = 2 * n;
     let block = (count + 2).max(count * 3 / 2).min(size);

@@ -101,7 +101,7 @@ impl BarChain {
     }
 
     /// Number of degrees of freedom `2n` (`φ_i`, then `θ_i`).
-    pub fn dofs(&self) -> usize {
+    pub(crate) fn dofs(&self) -> usize {
         2 * self.len()
     }
 

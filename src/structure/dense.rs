@@ -49,7 +49,7 @@ fn inertia_in_deformation_coordinates(chain: &BarChain) -> DMatrix<f64> {
 }
 
 /// Lowest `count` modes: `(ω² ascending, mass-normalised shapes χ = (φ, θ) as columns)`.
-pub fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
     let n = chain.len();
     let h = inertia_in_deformation_coordinates(chain);
     let eig = SymmetricEigen::try_new(h, f64::EPSILON, MAX_SWEEPS)

@@ -21,7 +21,7 @@ pub struct ModalStructure {
 
 impl ModalStructure {
     /// The reduced matrices of `modes` with a modal damping ratio `ς` (0 for none).
-    pub fn from_modes(modes: &Modes, damping_ratio: f64) -> ModalStructure {
+    pub(crate) fn from_modes(modes: &Modes, damping_ratio: f64) -> ModalStructure {
         let nr = modes.omega.len();
         let diagonal = |f: &dyn Fn(f64) -> f64| DMatrix::from_diagonal(&DVector::from_iterator(nr, modes.omega.iter().map(|&w| f(w))));
         ModalStructure {

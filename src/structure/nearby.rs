@@ -56,7 +56,7 @@ fn apply_h(chain: &BarChain, u: &[f64], out: &mut [f64]) {
 
 /// Lowest `start.ncols()` modes of `chain` from the shapes `start` of a nearby chain:
 /// `(ω² ascending, mass-normalised χ = (φ, θ))`, as [`super::dense`] would give them.
-pub fn lowest_modes_near(chain: &BarChain, start: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+pub(crate) fn lowest_modes_near(chain: &BarChain, start: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
     let n = chain.len();
     let count = start.ncols();
     let block = (count + GUARDS).min(2 * n);

@@ -26,7 +26,7 @@ impl<K: Hash + Eq + Clone, V> Default for BoundedCache<K, V> {
 
 impl<K: Hash + Eq + Clone, V> BoundedCache<K, V> {
     /// The value for `key`, computed by `make` (outside the lock) when absent.
-    pub fn get_or_try_insert<E>(&self, key: K, make: impl FnOnce() -> Result<V, E>) -> Result<Arc<V>, E> {
+    pub(crate) fn get_or_try_insert<E>(&self, key: K, make: impl FnOnce() -> Result<V, E>) -> Result<Arc<V>, E> {
         if let Some(hit) = self.lock().0.get(&key) {
             return Ok(hit.clone());
         }

@@ -13,7 +13,7 @@ use super::SweepError;
 
 /// The digits of `index` in the mixed radix `radices` (last digit fastest): the grid position
 /// of a design, one entry per axis.
-pub fn grid_position(mut index: usize, radices: &[usize]) -> Vec<usize> {
+pub(crate) fn grid_position(mut index: usize, radices: &[usize]) -> Vec<usize> {
     let mut digits = vec![0; radices.len()];
     for (digit, &radix) in digits.iter_mut().zip(radices).rev() {
         *digit = index % radix.max(1);

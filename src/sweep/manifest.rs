@@ -71,7 +71,7 @@ pub struct Manifest {
     /// The case value of every swept field (what `scale = true` factors multiply), so that a
     /// plot can show factor axes; empty in manifests written before it was recorded.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub base_values: BTreeMap<String, f64>,
+    pub(crate) base_values: BTreeMap<String, f64>,
 }
 
 impl Manifest {

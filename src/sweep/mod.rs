@@ -196,9 +196,9 @@ pub struct RunSummary {
     /// Designs of the shard found already written (by an interrupted earlier run).
     pub already_done: usize,
     /// Wall-clock time of this call, seconds.
-    pub elapsed_s: f64,
+    pub(crate) elapsed_s: f64,
     /// Wall-clock time spent writing chunks (append, fsync, sidecar), seconds.
-    pub write_s: f64,
+    pub(crate) write_s: f64,
 }
 
 /// Evaluates every design of the writer's shard that is not written yet, `chunk_size` designs at a

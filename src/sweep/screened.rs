@@ -39,7 +39,7 @@ impl Screened {
     /// The CPU screen of `model` on `speeds` (ascending) up to and including the first point
     /// that is suspicious or not converged (either sends the design to the core); every speed
     /// when there is none. A model that cannot be scaled is unconverged everywhere.
-    pub fn until_suspicious(model: &ModalModel, flow: Flow, speeds: &[f64]) -> Screened {
+    pub(crate) fn until_suspicious(model: &ModalModel, flow: Flow, speeds: &[f64]) -> Screened {
         let Ok(scaled) = ScaledModel::new(model, flow) else {
             return Screened::all(vec![ScreenPoint::unconverged(); speeds.len()]);
         };
@@ -49,7 +49,7 @@ impl Screened {
     }
 
     /// Screens the speeds not yet screened that lie below `limit_m_s`; returns how many.
-    pub fn extend_below(&mut self, speeds: &[f64], limit_m_s: f64) -> usize {
+    pub(crate) fn extend_below(&mut self, speeds: &[f64], limit_m_s: f64) -> usize {
         let Some(scaled) = &self.rest else { return 0 };
         let (from, to) = (self.points.len(), speeds.partition_point(|&u| u < limit_m_s));
         if to <= from {

@@ -41,13 +41,13 @@ use crate::flutter::Flow;
 /// Most speeds a spec may ask for (`speeds` from/to/step).
 pub const MAX_SPEEDS: usize = 100_000;
 /// Most designs a spec may ask for (grid product or `samples`).
-pub const MAX_DESIGNS: usize = 100_000_000;
+pub(crate) const MAX_DESIGNS: usize = 100_000_000;
 /// Most samples of a Latin hypercube (its permutations are held in memory).
-pub const MAX_LHS_SAMPLES: usize = 1_000_000;
+pub(crate) const MAX_LHS_SAMPLES: usize = 1_000_000;
 /// Most samples of a Sobol sequence (the limit of `sobol_burley`).
-pub const MAX_SOBOL_SAMPLES: usize = 1 << 16;
+pub(crate) const MAX_SOBOL_SAMPLES: usize = 1 << 16;
 /// Most axes of a Sobol sequence (its number of dimensions).
-pub const MAX_SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
+pub(crate) const MAX_SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
 /// An axis without `scale = true` whose values all lie more than this factor above or below the
 /// case value draws a warning ([`SweepSpec::unscaled_axis_warnings`]).
 pub const UNSCALED_AXIS_WARNING_FACTOR: f64 = 100.0;
@@ -120,7 +120,7 @@ impl Axis {
     }
 
     /// Number of grid values (`None` for an LHS/Sobol range).
-    pub fn grid_count(&self) -> Option<usize> {
+    pub(crate) fn grid_count(&self) -> Option<usize> {
         match &self.values {
             AxisValues::List(values) => Some(values.len()),
             AxisValues::Range { count, .. } => *count,
@@ -128,7 +128,7 @@ impl Axis {
     }
 
     /// Whether values are spaced (or drawn) in the logarithm.
-    pub fn is_log(&self) -> bool {
+    pub(crate) fn is_log(&self) -> bool {
         matches!(self.values, AxisValues::Range { log: true, .. })
     }
 

@@ -79,7 +79,7 @@ pub fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), Sweep
 }
 
 /// Refuses, unless `force`, a run whose dataset, manifest or plot already exists.
-pub fn refuse_existing_outputs(out: &Path, force: bool) -> Result<(), SweepError> {
+pub(crate) fn refuse_existing_outputs(out: &Path, force: bool) -> Result<(), SweepError> {
     if force {
         return Ok(());
     }

@@ -33,12 +33,14 @@ mod row;
 mod table;
 mod writer;
 
-pub use files::{check_output_location, plot_path, refuse_existing_outputs, WriteMode};
+pub use files::{check_output_location, plot_path, WriteMode};
+pub(crate) use files::refuse_existing_outputs;
 pub use lock::{lock_path, OutputLock};
 pub use row::{header, Backend, DesignResult, Flag, RESULT_COLUMNS};
 pub use columns::{column_kind, ColumnKind, Table, MANIFEST_KEY};
-pub use table::{dataset_manifest, Format};
+pub use table::Format;
+pub(crate) use table::dataset_manifest;
 pub(crate) use table::publish;
 pub use writer::{DatasetWriter, RunIdentity, ABORT_AFTER_CHUNKS_VAR};
 #[cfg(feature = "parquet")]
-pub use self::parquet::{read_manifest, ROW_GROUP_ROWS};
+pub use self::parquet::ROW_GROUP_ROWS;

@@ -196,7 +196,7 @@ fn open(path: &Path) -> Result<SerializedFileReader<File>, SweepError> {
 }
 
 /// The manifest stored in the metadata of the Parquet dataset `path`.
-pub fn read_manifest(path: &Path) -> Result<Manifest, SweepError> {
+pub(crate) fn read_manifest(path: &Path) -> Result<Manifest, SweepError> {
     let fail = failure(path);
     let reader = open(path)?;
     let metadata = reader.metadata().file_metadata().key_value_metadata();

@@ -20,10 +20,10 @@ use crate::sweep::SweepError;
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct ChunkRecord {
-    pub first_design: usize,
-    pub last_design: usize,
+    pub(crate) first_design: usize,
+    pub(crate) last_design: usize,
     pub bytes: u64,
-    pub sha256: String,
+    pub(crate) sha256: String,
 }
 
 impl ChunkRecord {
@@ -46,7 +46,7 @@ pub(super) struct Progress {
     pub case_sha256: String,
     pub shard: Shard,
     pub header: Vec<String>,
-    pub committed_bytes: u64,
+    pub(crate) committed_bytes: u64,
     pub chunks: Vec<ChunkRecord>,
     pub completed: DesignSet,
     pub counts: Counts,

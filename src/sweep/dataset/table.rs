@@ -100,7 +100,7 @@ pub(crate) fn no_parquet(path: &Path) -> SweepError {
 
 /// The manifest of the dataset `path`: `PATH.manifest.json`, else (a Parquet dataset without
 /// one beside it) the one in its metadata.
-pub fn dataset_manifest(path: &Path) -> Result<Manifest, SweepError> {
+pub(crate) fn dataset_manifest(path: &Path) -> Result<Manifest, SweepError> {
     let beside = crate::sweep::manifest::manifest_path(path);
     if beside.exists() || Format::of_file(path)? == Format::Csv {
         return Manifest::read(&beside);

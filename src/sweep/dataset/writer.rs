@@ -26,7 +26,7 @@ pub struct RunIdentity {
     /// The shard this run evaluates.
     pub shard: Shard,
     /// Columns after the result columns: the spec's gradient columns (§G).
-    pub gradient_columns: Vec<String>,
+    pub(crate) gradient_columns: Vec<String>,
 }
 
 impl RunIdentity {
@@ -154,7 +154,7 @@ impl<'d> DatasetWriter<'d> {
     }
 
     /// The designs of the shard not written yet, ascending.
-    pub fn pending_designs(&self) -> impl Iterator<Item = usize> {
+    pub(crate) fn pending_designs(&self) -> impl Iterator<Item = usize> {
         let completed = self.progress.completed.clone();
         self.designs
             .shard(self.progress.shard)
@@ -212,7 +212,7 @@ impl<'d> DatasetWriter<'d> {
     /// Removes the partial file and its sidecar when no chunk was ever committed (a run that
     /// failed before computing anything must not block the next plain run); otherwise keeps
     /// them for `--resume`.
-    pub fn discard_if_empty(self) -> Result<(), SweepError> {
+    pub(crate) fn discard_if_empty(self) -> Result<(), SweepError> {
         if self.progress.chunks.is_empty() {
             drop(self.file);
             std::fs::remove_file(&self.partial).map_err(io(&self.partial, "remove the empty partial file"))?;

@@ -53,7 +53,7 @@ impl SlurmPlan {
     }
 
     /// The array job script: task I runs shard I/N into `OUT.part-I-of-N`.
-    pub fn array_script(&self) -> String {
+    pub(crate) fn array_script(&self) -> String {
         let n = self.tasks;
         let logs = self.folder().join("logs");
         let array = match self.options.throttle {
@@ -139,7 +139,7 @@ exit \"$status\"
 
     /// The merge job script: refuses while a part is missing, else `barchain merge` of the N
     /// parts into `OUT` (which also draws the summary plot).
-    pub fn merge_script(&self) -> String {
+    pub(crate) fn merge_script(&self) -> String {
         let parts: String = (0..self.tasks)
             .map(|i| format!("  {}\n", quote(&self.part(i).to_string_lossy())))
             .collect();

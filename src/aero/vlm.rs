@@ -30,7 +30,7 @@ use thiserror::Error;
 /// Largest admissible magnitude of the quarter-chord sweep \[deg\].
 pub(crate) const MAX_SWEEP_DEG: f64 = 75.0;
 /// Largest lattice the dense solver accepts (panels per semi-span); keeps a solve near 1 s.
-pub const MAX_PANELS: usize = 2000;
+pub(crate) const MAX_PANELS: usize = 2000;
 
 /// Errors of the vortex-lattice layer: bad planform or lattice input, or a degenerate system.
 #[derive(Debug, Error, Clone, PartialEq)]

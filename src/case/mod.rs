@@ -11,8 +11,9 @@ pub use schema::{
     Station, Structure, SweepRoot, Planform,
 };
 
-pub use speeds::{validate_speeds, SpeedRange, MAX_SPEEDS};
-pub use validate::{validate_work, MAX_MODES, MAX_SEGMENTS};
+pub use speeds::SpeedRange;
+pub(crate) use speeds::MAX_SPEEDS;
+pub use validate::{validate_work, MAX_SEGMENTS};
 
 use std::path::{Path, PathBuf};
 

@@ -4,11 +4,11 @@
 use serde::{Deserialize, Serialize};
 
 /// Most speeds of one analysis (`--speeds`, `analysis.speeds` or the default grid).
-pub const MAX_SPEEDS: usize = 100_000;
+pub(crate) const MAX_SPEEDS: usize = 100_000;
 
 /// Check a speed range: `0 <= from < to`, `step > 0`, at most [`MAX_SPEEDS`] speeds.
 /// On failure returns (field, value, allowed).
-pub fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<(), (String, f64, String)> {
+pub(crate) fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<(), (String, f64, String)> {
     if !(from.is_finite() && from >= 0.0) {
         return Err((format!("{prefix}.from"), from, "must be a finite speed >= 0 m/s".into()));
     }

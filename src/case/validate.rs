@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// Largest segment count accepted (the dense reference path is O(n³)).
 pub const MAX_SEGMENTS: usize = 20_000;
 /// Most retained modes: beyond this the stability solvers' work grows past seconds per speed.
-pub const MAX_MODES: usize = 40;
+pub(crate) const MAX_MODES: usize = 40;
 /// Widest ratio of the chain's characteristic stiffness-to-inertia values (bending
 /// `EI/(mass·l⁴)`, torsion `GJ/(inertia·l²)`, over every station) that f64 eigen solutions of
 /// the chain resolve: the chain's own spread (about `n⁴` between its lowest and highest modes)
@@ -221,7 +221,7 @@ impl Case {
 /// many modes. 4.8·10⁷ admits 20 modes × 300 speeds (≈ 2 s on one core of the 2-core dev VM) and
 /// 10 modes × 4 800 speeds (≈ 6 s); the longest it admits are 6 modes × 37 000 speeds (≈ 12 s)
 /// and 3 modes × the full [`MAX_SPEEDS`] (≈ 4 s now, 15 s before).
-pub const MAX_STABILITY_WORK: f64 = 4.8e7;
+pub(crate) const MAX_STABILITY_WORK: f64 = 4.8e7;
 
 /// Check that `speeds` speeds with `modes` retained modes are within [`MAX_SPEEDS`] and
 /// [`MAX_STABILITY_WORK`]; on failure says what is allowed.

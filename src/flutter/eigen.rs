@@ -6,7 +6,7 @@ use super::FlutterError;
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Complex f64.
-pub type C64 = Complex<f64>;
+pub(crate) type C64 = Complex<f64>;
 
 /// A real matrix as complex.
 pub(crate) fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
@@ -29,7 +29,7 @@ pub(crate) fn vector_not_converged() -> FlutterError {
 }
 
 /// Modal assurance criterion `|aᴴb|² / ((aᴴa)(bᴴb))` (§F5).
-pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
+pub(crate) fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
     let ab = a.dotc(b).norm_sqr();
     let aa = a.dotc(a).re;
     let bb = b.dotc(b).re;

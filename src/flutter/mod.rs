@@ -3,7 +3,7 @@
 
 mod analysis;
 pub mod core;
-pub mod eigen;
+pub(crate) mod eigen;
 mod model;
 mod solvers;
 mod track;

@@ -72,7 +72,7 @@ const CLEAR_MAC: f64 = 0.9;
 /// (seed, candidate) pair by [`pairing_score`]; a branch left without a candidate is lost.
 /// A pairing is ambiguous when the seed's runner-up scored within [`AMBIGUITY_MARGIN`] and its
 /// MAC is below [`CLEAR_MAC`].
-pub fn assign_exclusive(seeds: &[Option<Root>], candidates: &[Root]) -> Vec<Option<(Root, bool)>> {
+pub(crate) fn assign_exclusive(seeds: &[Option<Root>], candidates: &[Root]) -> Vec<Option<(Root, bool)>> {
     let mut pairs: Vec<(usize, usize, f64)> = Vec::new();
     for (b, seed) in seeds.iter().enumerate() {
         if let Some(seed) = seed {
@@ -104,7 +104,7 @@ fn pairing_score(seed: &Root, r: &Root) -> f64 {
 
 /// Pick, from candidate roots, the one that best continues `seed` by [`pairing_score`].
 /// Returns the index and whether the choice was ambiguous (as in [`assign_exclusive`]).
-pub fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
+pub(crate) fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
     let mut ranked: Vec<(usize, f64, f64)> =
         candidates.iter().enumerate().map(|(i, r)| (i, pairing_score(seed, r), mac(&seed.shape, &r.shape))).collect();
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -117,7 +117,7 @@ pub fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
 /// candidate whose score could not come within [`AMBIGUITY_MARGIN`] of the best so far (its
 /// MAC taken as 1) is never shaped, so the choice and the flag are those of `best_match` over
 /// all of them, at the cost of the few near ones.
-pub fn best_match_nearest<E>(
+pub(crate) fn best_match_nearest<E>(
     seed: &Root,
     values: &[C64],
     mut shape: impl FnMut(C64) -> Result<DVector<C64>, E>,

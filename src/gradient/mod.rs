@@ -22,13 +22,13 @@ use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::f64::consts::TAU;
 
 /// Two crossings closer than this fraction of the flutter speed make it non-smooth (§G4).
-pub const CROSSING_SEPARATION: f64 = 1e-3;
+pub(crate) const CROSSING_SEPARATION: f64 = 1e-3;
 /// Smallest accepted dimensionless slope `U ∂Re λ/∂U / |λ|` at the crossing (§G4): below it the
 /// root is tangent to the axis (a hump just appearing or vanishing).
 pub(crate) const MIN_CROSSING_SLOPE: f64 = 1e-3;
 /// A local damping maximum below the flutter speed under this damping ratio is a hump about to
 /// cross, where the flutter speed jumps (§G4).
-pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
+pub(crate) const HUMP_DAMPING_RATIO: f64 = 1e-4;
 /// Accepted disagreement of the forward and backward differences (§G3), relative to the
 /// derivative, plus [`ELASTICITY_FLOOR`]. At a smooth point they differ by `h f″`: with
 /// `h = 1e-4` of the natural scale, about `1e-4 × (second elasticity)` output per relative
@@ -37,7 +37,7 @@ pub const HUMP_DAMPING_RATIO: f64 = 1e-4;
 pub(crate) const STEP_AGREEMENT: f64 = 1e-2;
 /// Absolute part of the one-sided agreement, in output per relative change of the parameter's
 /// natural scale (the derivative's own scale when it is nearly zero by cancellation).
-pub const ELASTICITY_FLOOR: f64 = 1e-2;
+pub(crate) const ELASTICITY_FLOOR: f64 = 1e-2;
 
 /// Derivatives of one parameter, per unit of the parameter (SI; per unit relative change for a
 /// group). `None` where undefined (no flutter / divergence, or flagged non-smooth).

@@ -10,7 +10,7 @@ use crate::sweep::spec::Axis;
 use crate::sweep::{Manifest, SweepError};
 
 /// Most rows a plot draws; past it every k-th row is drawn (and the title says so).
-pub const MAX_PLOTTED_POINTS: usize = 200_000;
+pub(crate) const MAX_PLOTTED_POINTS: usize = 200_000;
 
 /// One plotted axis: one `[[axis]]` of the spec, shown as factors when it is scaled and the
 /// case values are known.
@@ -57,7 +57,7 @@ pub(crate) fn unit_of(field: &str) -> &'static str {
 
 /// The rows of a dataset that a plot needs.
 #[derive(Debug)]
-pub struct PlotData {
+pub(crate) struct PlotData {
     /// The dataset file.
     pub path: PathBuf,
     /// Its manifest.

@@ -5,7 +5,7 @@ pub mod plot;
 pub mod statics;
 pub mod sweep;
 pub mod scatter;
-pub mod style;
+pub(crate) mod style;
 
 use crate::structure::ModeInfo;
 use serde::Serialize;

@@ -16,7 +16,7 @@ use crate::sweep::SweepError;
 use crate::Error;
 
 /// Above this many drawn points the default output is a PNG (an SVG would hold every point).
-pub const PNG_PAST_POINTS: usize = 2_000;
+pub(crate) const PNG_PAST_POINTS: usize = 2_000;
 
 /// What the points are coloured by.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

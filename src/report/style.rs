@@ -24,7 +24,7 @@ pub(crate) fn category_colour(k: usize) -> RGBColor {
 }
 
 /// The viridis colour map at `t ∈ [0, 1]` (five-stop linear interpolation).
-pub fn viridis(t: f64) -> RGBColor {
+pub(crate) fn viridis(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),
@@ -42,7 +42,7 @@ pub fn viridis(t: f64) -> RGBColor {
 }
 
 /// A short tick label: four significant figures, exponent form for very large or small values.
-pub fn tick(v: f64) -> String {
+pub(crate) fn tick(v: f64) -> String {
     if v != 0.0 && !(1e-3..1e5).contains(&v.abs()) {
         format!("{v:.3e}")
     } else {
@@ -76,7 +76,7 @@ pub(crate) fn range_of(values: impl IntoIterator<Item = f64>, fallback: (f64, f6
 }
 
 /// A figure that draws itself on any plotters backend, its sizes multiplied by `scale`.
-pub trait Figure {
+pub(crate) trait Figure {
     /// Draws on `root`; every length (fonts, margins, strokes) is multiplied by `scale`.
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>, scale: u32) -> Result<(), String>;
 }
@@ -89,7 +89,7 @@ pub(crate) const SVG_SCALE: u32 = 4;
 pub(crate) const PNG_SCALE: u32 = 2;
 
 /// Writes `figure` of nominal `size` to `path`, SVG or PNG by extension, at full resolution.
-pub fn write_figure(path: &std::path::Path, size: (u32, u32), figure: &impl Figure) -> Result<(), String> {
+pub(crate) fn write_figure(path: &std::path::Path, size: (u32, u32), figure: &impl Figure) -> Result<(), String> {
     match figure_format(path)? {
         "svg" => {
             let fine = (size.0 * SVG_SCALE, size.1 * SVG_SCALE);

@@ -36,9 +36,9 @@ pub use crate::flutter::{reference_frequency, OSCILLATORY_FRACTION};
 pub use screener::{Backend, CpuScreener, ScreenError, Screener};
 
 /// Most retained modes a [`PackedModel`] holds.
-pub const MAX_MODES: usize = 6;
+pub(crate) const MAX_MODES: usize = 6;
 /// Most lift-deficiency poles a [`PackedModel`] holds.
-pub const MAX_POLES: usize = 4;
+pub(crate) const MAX_POLES: usize = 4;
 /// Largest state `(2 + N) n_r` the GPU kernel handles (its function-scope arrays are this big).
 pub const MAX_STATE: usize = 24;
 

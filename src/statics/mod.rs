@@ -24,7 +24,7 @@
 mod quasi_linear;
 mod range;
 
-pub use range::{linear_range_warning, DefaultSpeeds, DEFAULT_TOP_FRACTION, LINEAR_DEFLECTION_LIMIT};
+pub use range::{linear_range_warning, DefaultSpeeds};
 pub use quasi_linear::{effective_inertia_increments, quasi_linear_flutter, QuasiLinear, QuasiLinearOptions, QuasiLinearResult, WindOffPoint};
 
 use crate::aero::{Scaling, StripTheory};

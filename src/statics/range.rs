@@ -10,10 +10,10 @@
 use super::{StaticProblem, StaticResponse};
 
 /// Default speeds stop at this fraction of the static divergence speed.
-pub const DEFAULT_TOP_FRACTION: f64 = 0.9;
+pub(crate) const DEFAULT_TOP_FRACTION: f64 = 0.9;
 /// Largest deflection, as a fraction of the semi-span, inside the linear model's validity
 /// (small angles `φ ≈ ζ'`, lift normal to the undeformed wing, §S3, §A2).
-pub const LINEAR_DEFLECTION_LIMIT: f64 = 0.1;
+pub(crate) const LINEAR_DEFLECTION_LIMIT: f64 = 0.1;
 /// Most default speeds (about ten at 1–2–5 steps).
 const MAX_DEFAULT_SPEEDS: usize = 20;
 

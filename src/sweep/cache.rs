@@ -8,13 +8,13 @@ use std::hash::Hash;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// Entries kept by a [`BoundedCache`] (a bar chain with its modes is ~26 kB at n = 200).
-pub const CACHE_CAPACITY: usize = 512;
+pub(crate) const CACHE_CAPACITY: usize = 512;
 
 /// The values by key, and the keys in insertion order.
 type Entries<K, V> = (HashMap<K, Arc<V>>, VecDeque<K>);
 
 /// A memo of at most [`CACHE_CAPACITY`] values, evicting the oldest entry first.
-pub struct BoundedCache<K, V> {
+pub(crate) struct BoundedCache<K, V> {
     inner: Mutex<Entries<K, V>>,
 }
 
@@ -45,13 +45,9 @@ impl<K: Hash + Eq + Clone, V> BoundedCache<K, V> {
     }
 
     /// Number of entries held.
-    pub fn len(&self) -> usize {
+    #[cfg(test)]
+    fn len(&self) -> usize {
         self.lock().0.len()
-    }
-
-    /// Whether nothing is held.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 
     fn lock(&self) -> MutexGuard<'_, Entries<K, V>> {

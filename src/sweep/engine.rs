@@ -6,7 +6,6 @@
 
 use super::dataset::{DesignResult, Flag};
 use super::designs::Designs;
-pub use super::screened::SCREEN_CLEAR_DAMPING_RATIO;
 use super::screened::{suspicious, Screened};
 use super::spec::SweepSpec;
 use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
@@ -27,11 +26,11 @@ use std::time::Instant;
 /// at most this much, with at least [`CORE_BASE_SAMPLES`] speeds. The core refines where roots
 /// move, pairings are ambiguous or a zero could hide, so its answer does not depend on the base
 /// step (tests/stability.rs checks steps up to 10 m/s against a 0.05 m/s grid).
-pub const CORE_BASE_STEP_M_S: f64 = 10.0;
+pub(crate) const CORE_BASE_STEP_M_S: f64 = 10.0;
 /// Fewest speeds of the core's base grid in a sweep (when the swept speeds have that many).
-pub const CORE_BASE_SAMPLES: usize = 20;
+pub(crate) const CORE_BASE_SAMPLES: usize = 20;
 /// A flutter speed that moves by more than this fraction with twice the modes is unconverged.
-pub const MODAL_CONVERGENCE_TOLERANCE: f64 = 0.02;
+pub(crate) const MODAL_CONVERGENCE_TOLERANCE: f64 = 0.02;
 
 /// A design's bar chain with its retained modes (cached per structure).
 type Structure = (BarChain, Modes);

@@ -10,10 +10,10 @@
 //! display, and takes the physics as a closure, so that all of that is testable with a fake
 //! evaluator.
 
-pub mod cache;
+pub(crate) mod cache;
 pub mod dataset;
 pub mod design_set;
-pub mod designs;
+pub(crate) mod designs;
 pub mod engine;
 pub mod manifest;
 pub mod merge;
@@ -21,7 +21,7 @@ pub mod run;
 pub mod shard;
 mod screened;
 pub mod slurm;
-pub mod spec;
+pub(crate) mod spec;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;

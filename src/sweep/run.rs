@@ -163,7 +163,7 @@ pub fn run_spec(
 
 /// The screen `choice` asks for: `cpu`; `auto`: a hardware adapter if there is one, else the
 /// CPU; `gpu`: any adapter, software (llvmpipe) included, or an error.
-pub fn open_screener(choice: BackendChoice) -> Result<Box<dyn Screener>, Error> {
+pub(crate) fn open_screener(choice: BackendChoice) -> Result<Box<dyn Screener>, Error> {
     match choice {
         BackendChoice::Cpu => Ok(Box::new(CpuScreener)),
         #[cfg(feature = "gpu")]

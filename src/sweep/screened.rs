@@ -14,11 +14,11 @@ use crate::flutter::{Flow, ModalModel};
 /// unstable at any screened speed and every one is damped by at least this ratio: a crossing
 /// hidden between two screened speeds would need a branch to lose 5 % of critical damping and
 /// regain it within one speed step. Everything else goes to the stability core.
-pub const SCREEN_CLEAR_DAMPING_RATIO: f64 = 0.05;
+pub(crate) const SCREEN_CLEAR_DAMPING_RATIO: f64 = 0.05;
 
 /// Whether the screen cannot clear a design because of this point: an oscillatory root is
 /// unstable, or damped less than [`SCREEN_CLEAR_DAMPING_RATIO`].
-pub fn suspicious(p: &ScreenPoint) -> bool {
+pub(crate) fn suspicious(p: &ScreenPoint) -> bool {
     p.max_oscillatory_real >= 0.0 || p.min_damping_ratio < SCREEN_CLEAR_DAMPING_RATIO
 }
 

@@ -39,7 +39,7 @@ use crate::aero::StripTheory;
 use crate::flutter::Flow;
 
 /// Most speeds a spec may ask for (`speeds` from/to/step).
-pub const MAX_SPEEDS: usize = 100_000;
+pub(crate) const MAX_SPEEDS: usize = 100_000;
 /// Most designs a spec may ask for (grid product or `samples`).
 pub(crate) const MAX_DESIGNS: usize = 100_000_000;
 /// Most samples of a Latin hypercube (its permutations are held in memory).
@@ -50,7 +50,7 @@ pub(crate) const MAX_SOBOL_SAMPLES: usize = 1 << 16;
 pub(crate) const MAX_SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
 /// An axis without `scale = true` whose values all lie more than this factor above or below the
 /// case value draws a warning ([`SweepSpec::unscaled_axis_warnings`]).
-pub const UNSCALED_AXIS_WARNING_FACTOR: f64 = 100.0;
+pub(crate) const UNSCALED_AXIS_WARNING_FACTOR: f64 = 100.0;
 
 mod schema;
 

@@ -20,7 +20,7 @@ pub enum ColumnKind {
 }
 
 /// The kind of the dataset column `name` (every column not named here is a number).
-pub fn column_kind(name: &str) -> ColumnKind {
+pub(crate) fn column_kind(name: &str) -> ColumnKind {
     match name {
         "design" | "crossings" => ColumnKind::Integer,
         "status" | "backend" => ColumnKind::Text,

@@ -51,7 +51,7 @@ fn written_files(out: &Path) -> Vec<PathBuf> {
 /// Checks where dataset `out` goes, before anything is computed: its format is supported by this
 /// build, its folder exists and is a folder, `out` is not a folder, and no file the run writes is
 /// one of `inputs`.
-pub fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), SweepError> {
+pub(crate) fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), SweepError> {
     let refuse = |path: &Path, message: String| SweepError::Output {
         path: path.to_path_buf(),
         message,

@@ -33,14 +33,13 @@ mod row;
 mod table;
 mod writer;
 
-pub use files::{check_output_location, plot_path, WriteMode};
+pub use files::{plot_path, WriteMode};
+pub(crate) use files::check_output_location;
 pub(crate) use files::refuse_existing_outputs;
 pub use lock::{lock_path, OutputLock};
-pub use row::{header, Backend, DesignResult, Flag, RESULT_COLUMNS};
-pub use columns::{column_kind, ColumnKind, Table, MANIFEST_KEY};
+pub use row::{Backend, DesignResult, Flag};
+pub use columns::{ColumnKind, Table, MANIFEST_KEY};
 pub use table::Format;
 pub(crate) use table::dataset_manifest;
 pub(crate) use table::publish;
 pub use writer::{DatasetWriter, RunIdentity, ABORT_AFTER_CHUNKS_VAR};
-#[cfg(feature = "parquet")]
-pub use self::parquet::ROW_GROUP_ROWS;

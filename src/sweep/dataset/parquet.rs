@@ -27,7 +27,7 @@ use crate::sweep::manifest::{io, Manifest};
 use crate::sweep::SweepError;
 
 /// Rows per row group of a written file.
-pub const ROW_GROUP_ROWS: usize = 65_536;
+pub(crate) const ROW_GROUP_ROWS: usize = 65_536;
 
 fn failure(path: &Path) -> impl Fn(String) -> SweepError + '_ {
     move |message| SweepError::Dataset { path: path.to_path_buf(), message }

@@ -9,7 +9,7 @@ pub use crate::screen::Backend;
 use crate::sweep::{Counts, SweepError};
 
 /// Columns after the swept values, in order.
-pub const RESULT_COLUMNS: [&str; 10] = [
+pub(crate) const RESULT_COLUMNS: [&str; 10] = [
     "flutter_speed_m_s",
     "flutter_frequency_hz",
     "flutter_reduced_frequency",
@@ -172,7 +172,7 @@ fn optional(x: Option<f64>) -> String {
 }
 
 /// The dataset header for the swept `columns`: `design`, the swept fields, [`RESULT_COLUMNS`].
-pub fn header(columns: &[String], gradient_columns: &[String]) -> Vec<String> {
+pub(crate) fn header(columns: &[String], gradient_columns: &[String]) -> Vec<String> {
     std::iter::once("design".to_string())
         .chain(columns.iter().cloned())
         .chain(RESULT_COLUMNS.iter().map(|c| c.to_string()))

@@ -20,6 +20,7 @@ pub enum ColumnKind {
 }
 
 /// The kind of the dataset column `name` (every column not named here is a number).
+#[cfg(feature = "parquet")]
 pub(crate) fn column_kind(name: &str) -> ColumnKind {
     match name {
         "design" | "crossings" => ColumnKind::Integer,

@@ -177,7 +177,7 @@ impl Default for VlmOptions {
 }
 
 impl VlmOptions {
-    /// Checks both sizes and their product against [`MAX_PANELS`].
+    /// Checks both sizes and their product against `MAX_PANELS`.
     pub fn validate(&self) -> Result<(), VlmError> {
         let in_range = |name: &'static str, value: usize, min: usize, max: usize| {
             if (min..=max).contains(&value) {

@@ -49,7 +49,7 @@ impl SpeedRange {
 impl std::str::FromStr for SpeedRange {
     type Err = String;
 
-    /// Parses `FROM:TO:STEP` [m/s], refusing what [`validate_speeds`] refuses.
+    /// Parses `FROM:TO:STEP` [m/s], refusing what `validate_speeds` refuses.
     fn from_str(text: &str) -> Result<SpeedRange, String> {
         let bad = |why: &str| format!("`{text}`: {why} (expected FROM:TO:STEP in m/s, e.g. 1:300:1)");
         let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not numbers"))?;

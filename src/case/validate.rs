@@ -223,8 +223,8 @@ impl Case {
 /// and 3 modes × the full [`MAX_SPEEDS`] (≈ 4 s now, 15 s before).
 pub(crate) const MAX_STABILITY_WORK: f64 = 4.8e7;
 
-/// Check that `speeds` speeds with `modes` retained modes are within [`MAX_SPEEDS`] and
-/// [`MAX_STABILITY_WORK`]; on failure says what is allowed.
+/// Check that `speeds` speeds with `modes` retained modes are within `MAX_SPEEDS` and
+/// `MAX_STABILITY_WORK`; on failure says what is allowed.
 pub fn validate_work(speeds: usize, modes: usize) -> Result<(), String> {
     let work = speeds as f64 * (modes as f64).powi(4);
     if speeds > MAX_SPEEDS || work > MAX_STABILITY_WORK {

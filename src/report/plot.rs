@@ -1,6 +1,6 @@
 //! Root-locus figure (as the paper's Figures 4–11): real part and frequency against speed, one
 //! colour per mode, flutter crossings and divergence marked and in the legend. SVG or PNG by
-//! file extension, drawn at full resolution ([`write_figure`]).
+//! file extension, drawn at full resolution (`write_figure`).
 
 use super::style::{line_legend, line_mesh, write_figure, Figure};
 use crate::flutter::{CrossingKind, Stability};
@@ -42,7 +42,7 @@ pub(crate) fn ensure_font() -> Result<(), String> {
 }
 
 /// Draw the root locus of `result` to `path` (`.svg` or `.png`) at full resolution
-/// ([`write_figure`]); `title` should name the case, the aero model, the flow and the method.
+/// (`write_figure`); `title` should name the case, the aero model, the flow and the method.
 pub fn root_locus(path: &Path, title: &str, result: &Stability) -> Result<(), String> {
     ensure_font()?;
     write_figure(path, (900, 800), &RootLocus { title, result })

@@ -1,7 +1,7 @@
 //! `barchain plot`: a sweep dataset re-plotted for reading. Flutter speed against each swept
 //! axis (or the one `--x` names) with the points coloured by unstable mode and a legend, or
 //! (`--color speed`) two axes against each other coloured by flutter speed with a titled colour
-//! bar. Points are translucent and smaller when there are many; past [`PNG_PAST_POINTS`] the
+//! bar. Points are translucent and smaller when there are many; past `PNG_PAST_POINTS` the
 //! default figure is a PNG.
 
 use std::error::Error as StdError;
@@ -35,7 +35,7 @@ pub struct PlotRequest {
     /// The colouring.
     pub colour: ColourBy,
     /// The figure (`.svg` or `.png`); `None`: the dataset's stem + `.plot.svg` (`.speed.svg` for
-    /// [`ColourBy::Speed`]), `.png` past [`PNG_PAST_POINTS`].
+    /// [`ColourBy::Speed`]), `.png` past `PNG_PAST_POINTS`.
     pub out: Option<PathBuf>,
     /// Replace an existing figure.
     pub force: bool,

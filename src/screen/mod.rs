@@ -347,7 +347,7 @@ impl PackedModel {
     /// Packs an already scaled model.
     ///
     /// # Errors
-    /// [`PackError::TooLarge`] beyond [`MAX_MODES`], [`MAX_POLES`] or [`MAX_STATE`].
+    /// [`PackError::TooLarge`] beyond `MAX_MODES`, `MAX_POLES` or [`MAX_STATE`].
     pub fn from_scaled(scaled: &ScaledModel) -> Result<Self, PackError> {
         let (n_modes, n_poles) = (scaled.n_modes(), scaled.pole_positions.len());
         if n_modes > MAX_MODES || n_poles > MAX_POLES || scaled.state_size() > MAX_STATE {

@@ -29,7 +29,7 @@ pub struct DefaultSpeeds {
 }
 
 impl StaticProblem {
-    /// About ten round speeds (a 1–2–5 step) up to `0.9 U_D` ([`DEFAULT_TOP_FRACTION`]), or up
+    /// About ten round speeds (a 1–2–5 step) up to `0.9 U_D` (`DEFAULT_TOP_FRACTION`), or up
     /// to half the divergence scan limit when the wing does not diverge below it.
     pub fn default_speeds(&self) -> DefaultSpeeds {
         let (top, note) = match self.divergence_m_s {
@@ -55,7 +55,7 @@ impl StaticResponse {
     }
 }
 
-/// A warning when a response's largest deflection exceeds [`LINEAR_DEFLECTION_LIMIT`] of the
+/// A warning when a response's largest deflection exceeds `LINEAR_DEFLECTION_LIMIT` of the
 /// semi-span `span_m` (the linear model no longer describes the wing there): from which speed
 /// on, and the largest deflection. `None` when every response is inside the limit.
 pub fn linear_range_warning(responses: &[StaticResponse], span_m: f64) -> Option<String> {

@@ -190,7 +190,7 @@ impl<'a> Evaluator<'a> {
 
     /// Evaluate a chunk of designs: models on the CPU (rayon), then the screen, then the f64
     /// stability core. A per-design screen ([`Screener::per_design`], the CPU) runs with each
-    /// design and stops at its first suspicious point ([`Screened`]); a batched one (the GPU)
+    /// design and stops at its first suspicious point (`Screened`); a batched one (the GPU)
     /// screens every (design, speed) of the chunk at once.
     pub fn evaluate(&self, indices: &[usize], screener: &dyn Screener) -> Result<Vec<DesignResult>, SweepError> {
         if screener.per_design() {
@@ -218,7 +218,7 @@ impl<'a> Evaluator<'a> {
 
     /// Turn one design's screen into a dataset row: designs the screen cannot clear are
     /// analysed by the stability core on the sweep's speeds (a CPU screen that stopped at its
-    /// first suspicious point is carried on below the core's margin limit, [`Screened`]).
+    /// first suspicious point is carried on below the core's margin limit, `Screened`).
     pub fn finish(&self, index: usize, model: &ModalModel, mut screened: Screened, backend: Backend) -> Result<DesignResult, SweepError> {
         let divergence = divergence_speed(model).map_err(|e| design_error(index, e.into()))?;
         let mut summary = summarise(&screened.points, &self.speeds, divergence);

@@ -1,5 +1,5 @@
-//! The batched sweep engine: a sweep spec ([`spec`]) names a case and the fields to vary; its
-//! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), split
+//! The batched sweep engine: a sweep spec (`spec`) names a case and the fields to vary; its
+//! designs (`designs`) are drawn deterministically (grid, Latin hypercube or Sobol), split
 //! into [`shard`]s, evaluated chunk by chunk ([`engine`], screening through a
 //! [`Screener`](crate::screen::Screener)), and written to a resumable, shardable CSV dataset
 //! ([`dataset`]) whose shard parts can be joined again ([`merge`](mod@merge)) and summarised in

@@ -64,7 +64,7 @@ pub struct RunStart<'a> {
     pub already_done: usize,
 }
 
-/// Runs a sweep, screening on the backend `choice` opens ([`open_screener`], after every
+/// Runs a sweep, screening on the backend `choice` opens (`open_screener`, after every
 /// input check); `on_start` is told what the run will do before the first chunk, and
 /// `on_chunk(done, total)` is called after each chunk is evaluated and may stop the run by
 /// returning an error (chunks already written stay written).

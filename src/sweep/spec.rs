@@ -285,7 +285,7 @@ impl SweepSpec {
     }
 
     /// Warnings for the axes without `scale = true` whose values all lie more than
-    /// [`UNSCALED_AXIS_WARNING_FACTOR`] times above or below a field's case value in `base`
+    /// `UNSCALED_AXIS_WARNING_FACTOR` times above or below a field's case value in `base`
     /// (e.g. `structure.GJ` from 0.6 to 1.4 on a case with GJ = 10⁶ N·m²): such values replace
     /// the case value, which is rarely meant; factors of it need `scale = true`.
     pub fn unscaled_axis_warnings(&self, base: &BaseValues) -> Vec<String> {

@@ -1,7 +1,7 @@
-//! The sweep dataset: one CSV row per design ([`row`]), written in chunks as they finish by one
-//! locked writer ([`writer`], [`lock`]), resumable after a kill ([`progress`]), published
+//! The sweep dataset: one CSV row per design (`row`), written in chunks as they finish by one
+//! locked writer (`writer`, `lock`), resumable after a kill (`progress`), published
 //! atomically with a JSON manifest ([`super::manifest`]), never over an input or, without
-//! `--force`, over an existing dataset ([`files`]).
+//! `--force`, over an existing dataset (`files`).
 //!
 //! Files for an output `OUT`:
 //! - `OUT.lock` — the advisory lock of the one process writing the dataset, with its pid;
@@ -12,7 +12,7 @@
 //! - at the end `OUT` (renamed from `OUT.partial`), `OUT.manifest.json` and the summary plot
 //!   ([`plot_path`]); the sidecar and the lock go.
 //!
-//! A Parquet dataset (`OUT` ending in `.parquet`, [`table`]) is written the same way: its rows
+//! A Parquet dataset (`OUT` ending in `.parquet`, `table`) is written the same way: its rows
 //! go to the CSV working file `OUT.partial` chunk by chunk, with the same sidecar and resume;
 //! once complete, that file is converted to `OUT.tmp` (typed columns, the manifest in the
 //! metadata), renamed to `OUT`, and only then removed.

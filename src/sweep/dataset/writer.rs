@@ -72,7 +72,7 @@ impl<'d> DatasetWriter<'d> {
     /// `identity.shard`. The caller has taken the output's lock ([`OutputLock::acquire`],
     /// refused while another process writes it) as soon as it knew the output, so that a second
     /// writer is refused before anything is computed; the output location is checked again
-    /// ([`check_output_location`]) under the lock.
+    /// (`check_output_location`) under the lock.
     ///
     /// Without `resume`, an existing `OUT.partial` is refused (it holds an interrupted run's
     /// work) unless `force`, which starts over. With `resume`, the partial file and its sidecar

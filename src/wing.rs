@@ -31,6 +31,16 @@ pub struct WingModel {
 impl WingModel {
     /// Discretise, extract `case.analysis.modes` modes (banded solver) and build the modal
     /// model for a strip theory.
+    ///
+    /// ```
+    /// use barchain::{Case, StripTheory, WingModel};
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let wing = WingModel::build(&Case::load(path.as_ref())?, StripTheory::Sst)?;
+    /// let first = &wing.modes.info[0];
+    /// assert_eq!(first.label, "1B"); // theory.md §V: 7.85 Hz uncoupled, lower with the CG offset
+    /// assert!((7.0..8.0).contains(&first.frequency_hz));
+    /// # Ok::<(), barchain::Error>(())
+    /// ```
     pub fn build(case: &Case, theory: StripTheory) -> Result<WingModel, Error> {
         WingModel::assemble(case, theory, None, None)
     }
@@ -46,7 +56,7 @@ impl WingModel {
 
     /// [`WingModel::rebuild`] with the modes of the nearby `case` given (continued along their
     /// derivatives, theory.md §G5) instead of solved.
-    pub fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<WingModel, Error> {
+    pub(crate) fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<WingModel, Error> {
         WingModel::assemble(case, theory, Some(self), Some(modes))
     }
 

@@ -11,8 +11,9 @@ pub use schema::{
     Station, Structure, SweepRoot, Planform,
 };
 
-pub use speeds::{validate_speeds, SpeedRange, MAX_SPEEDS};
-pub use validate::{validate_work, MAX_MODES, MAX_SEGMENTS};
+pub use speeds::SpeedRange;
+pub(crate) use speeds::MAX_SPEEDS;
+pub use validate::{validate_work, MAX_SEGMENTS};
 
 use std::path::{Path, PathBuf};
 
@@ -73,6 +74,14 @@ fn line_suffix(line: Option<usize>) -> String {
 
 impl Case {
     /// Read, parse and validate a case file.
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let case = barchain::Case::load(path.as_ref())?;
+    /// assert_eq!(case.name, "Goland wing");
+    /// assert_eq!(case.get("structure.GJ")?, 987_600.0); // N·m²
+    /// # Ok::<(), barchain::CaseError>(())
+    /// ```
     pub fn load(path: &Path) -> Result<Case, CaseError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| CaseError::Io { file: path.to_owned(), source })?;
@@ -87,7 +96,18 @@ impl Case {
         Ok(case)
     }
 
-    /// Load a case and apply `key=value` overrides (`--set`), then validate.
+    /// Load a case and apply `key=value` overrides (`--set`), then validate; a value out of
+    /// range is reported against the override.
+    ///
+    /// ```
+    /// use barchain::Case;
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml");
+    /// let case = Case::load_with_overrides(path.as_ref(), &["structure.GJ=1.1e6".into()])?;
+    /// assert_eq!(case.get("structure.GJ")?, 1.1e6);
+    /// let refused = Case::load_with_overrides(path.as_ref(), &["structure.GJ=-1".into()]);
+    /// assert!(refused.unwrap_err().to_string().contains("structure.GJ"));
+    /// # Ok::<(), barchain::CaseError>(())
+    /// ```
     pub fn load_with_overrides(path: &Path, overrides: &[String]) -> Result<Case, CaseError> {
         let text = std::fs::read_to_string(path)
             .map_err(|source| CaseError::Io { file: path.to_owned(), source })?;
@@ -135,13 +155,13 @@ impl Case {
     }
 
     /// Sweep angle `Λ` [rad].
-    pub fn sweep_rad(&self) -> f64 {
+    pub(crate) fn sweep_rad(&self) -> f64 {
         self.wing.sweep_deg.to_radians()
     }
 }
 
 /// Split `key=value` into a field path and a finite number.
-pub fn parse_override(text: &str) -> Result<(&str, f64), CaseError> {
+pub(crate) fn parse_override(text: &str) -> Result<(&str, f64), CaseError> {
     let bad = |reason: &str| CaseError::BadOverride { text: text.to_owned(), reason: reason.to_owned() };
     let (key, value) = text.split_once('=').ok_or_else(|| bad("expected FIELD=VALUE"))?;
     let value: f64 = value.trim().parse().map_err(|_| bad("the value is not a number"))?;

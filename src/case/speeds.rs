@@ -4,11 +4,11 @@
 use serde::{Deserialize, Serialize};
 
 /// Most speeds of one analysis (`--speeds`, `analysis.speeds` or the default grid).
-pub const MAX_SPEEDS: usize = 100_000;
+pub(crate) const MAX_SPEEDS: usize = 100_000;
 
 /// Check a speed range: `0 <= from < to`, `step > 0`, at most [`MAX_SPEEDS`] speeds.
 /// On failure returns (field, value, allowed).
-pub fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<(), (String, f64, String)> {
+pub(crate) fn validate_speeds(prefix: &str, from: f64, to: f64, step: f64) -> Result<(), (String, f64, String)> {
     if !(from.is_finite() && from >= 0.0) {
         return Err((format!("{prefix}.from"), from, "must be a finite speed >= 0 m/s".into()));
     }
@@ -49,7 +49,7 @@ impl SpeedRange {
 impl std::str::FromStr for SpeedRange {
     type Err = String;
 
-    /// Parses `FROM:TO:STEP` [m/s], refusing what [`validate_speeds`] refuses.
+    /// Parses `FROM:TO:STEP` [m/s], refusing what `validate_speeds` refuses.
     fn from_str(text: &str) -> Result<SpeedRange, String> {
         let bad = |why: &str| format!("`{text}`: {why} (expected FROM:TO:STEP in m/s, e.g. 1:300:1)");
         let parts: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad("not numbers"))?;

@@ -7,14 +7,14 @@ use std::path::PathBuf;
 /// Largest segment count accepted (the dense reference path is O(n³)).
 pub const MAX_SEGMENTS: usize = 20_000;
 /// Most retained modes: beyond this the stability solvers' work grows past seconds per speed.
-pub const MAX_MODES: usize = 40;
+pub(crate) const MAX_MODES: usize = 40;
 /// Widest ratio of the chain's characteristic stiffness-to-inertia values (bending
 /// `EI/(mass·l⁴)`, torsion `GJ/(inertia·l²)`, over every station) that f64 eigen solutions of
 /// the chain resolve: the chain's own spread (about `n⁴` between its lowest and highest modes)
 /// takes the rest of the 16 digits.
-pub const MAX_STIFFNESS_RATIO: f64 = 1e8;
+pub(crate) const MAX_STIFFNESS_RATIO: f64 = 1e8;
 /// Largest point mass (inertia) relative to the wing's lightest mass (inertia) per length × span.
-pub const MAX_POINT_MASS_RATIO: f64 = 1e6;
+pub(crate) const MAX_POINT_MASS_RATIO: f64 = 1e6;
 
 fn invalid(field: &str, value: impl std::fmt::Display, allowed: &str) -> CaseError {
     CaseError::Invalid {
@@ -221,10 +221,10 @@ impl Case {
 /// many modes. 4.8·10⁷ admits 20 modes × 300 speeds (≈ 2 s on one core of the 2-core dev VM) and
 /// 10 modes × 4 800 speeds (≈ 6 s); the longest it admits are 6 modes × 37 000 speeds (≈ 12 s)
 /// and 3 modes × the full [`MAX_SPEEDS`] (≈ 4 s now, 15 s before).
-pub const MAX_STABILITY_WORK: f64 = 4.8e7;
+pub(crate) const MAX_STABILITY_WORK: f64 = 4.8e7;
 
-/// Check that `speeds` speeds with `modes` retained modes are within [`MAX_SPEEDS`] and
-/// [`MAX_STABILITY_WORK`]; on failure says what is allowed.
+/// Check that `speeds` speeds with `modes` retained modes are within `MAX_SPEEDS` and
+/// `MAX_STABILITY_WORK`; on failure says what is allowed.
 pub fn validate_work(speeds: usize, modes: usize) -> Result<(), String> {
     let work = speeds as f64 * (modes as f64).powi(4);
     if speeds > MAX_SPEEDS || work > MAX_STABILITY_WORK {
@@ -237,7 +237,7 @@ pub fn validate_work(speeds: usize, modes: usize) -> Result<(), String> {
 }
 
 /// 1-based line of a dotted field path (`structure.station.2.EI`) in TOML text, if found.
-pub fn find_line(text: &str, field: &str) -> Option<usize> {
+pub(crate) fn find_line(text: &str, field: &str) -> Option<usize> {
     let mut table = String::new();
     let mut array_counts: std::collections::HashMap<String, usize> = Default::default();
     for (n, raw) in text.lines().enumerate() {

@@ -6,16 +6,16 @@ use super::FlutterError;
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Complex f64.
-pub type C64 = Complex<f64>;
+pub(crate) type C64 = Complex<f64>;
 
 /// A real matrix as complex.
-pub fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
+pub(crate) fn complexify(a: &DMatrix<f64>) -> DMatrix<C64> {
     a.map(|x| C64::new(x, 0.0))
 }
 
 /// Eigenvalues of a small real matrix by barchain's capped balancing + Hessenberg + Francis
 /// kernel ([`crate::eig`], the f64 twin of the GPU shader).
-pub fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
+pub(crate) fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterError> {
     crate::eig::eigenvalues(a).map_err(|_| FlutterError::NotConverged {
         what: "real Francis QR",
         iterations: crate::eig::max_sweeps(a.nrows()),
@@ -33,12 +33,12 @@ pub fn real_eigen_with_vectors(a: &DMatrix<f64>) -> Result<(Vec<C64>, crate::eig
 
 /// The error of an eigenvector that [`crate::eig`]'s inverse iteration did not resolve to its
 /// residual tolerance (tracking needs every oscillatory root's shape, §F5).
-pub fn vector_not_converged() -> FlutterError {
+pub(crate) fn vector_not_converged() -> FlutterError {
     FlutterError::NotConverged { what: "eigenvector inverse iteration", iterations: crate::eig::INVERSE_ITERATION_CAP }
 }
 
 /// Modal assurance criterion `|aᴴb|² / ((aᴴa)(bᴴb))` (§F5).
-pub fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
+pub(crate) fn mac(a: &DVector<C64>, b: &DVector<C64>) -> f64 {
     let ab = a.dotc(b).norm_sqr();
     let aa = a.dotc(a).re;
     let bb = b.dotc(b).re;

@@ -47,7 +47,7 @@ pub trait BranchSolver {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extremes {
     /// The largest `Re s` [1/s] (`−∞` without oscillatory roots).
-    pub max_real: f64,
+    pub(crate) max_real: f64,
     /// The least damping ratio `−Re s/|s|` (`+∞` without oscillatory roots).
     pub min_damping_ratio: f64,
 }
@@ -72,7 +72,7 @@ const CLEAR_MAC: f64 = 0.9;
 /// (seed, candidate) pair by [`pairing_score`]; a branch left without a candidate is lost.
 /// A pairing is ambiguous when the seed's runner-up scored within [`AMBIGUITY_MARGIN`] and its
 /// MAC is below [`CLEAR_MAC`].
-pub fn assign_exclusive(seeds: &[Option<Root>], candidates: &[Root]) -> Vec<Option<(Root, bool)>> {
+pub(crate) fn assign_exclusive(seeds: &[Option<Root>], candidates: &[Root]) -> Vec<Option<(Root, bool)>> {
     let mut pairs: Vec<(usize, usize, f64)> = Vec::new();
     for (b, seed) in seeds.iter().enumerate() {
         if let Some(seed) = seed {
@@ -104,7 +104,7 @@ fn pairing_score(seed: &Root, r: &Root) -> f64 {
 
 /// Pick, from candidate roots, the one that best continues `seed` by [`pairing_score`].
 /// Returns the index and whether the choice was ambiguous (as in [`assign_exclusive`]).
-pub fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
+pub(crate) fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
     let mut ranked: Vec<(usize, f64, f64)> =
         candidates.iter().enumerate().map(|(i, r)| (i, pairing_score(seed, r), mac(&seed.shape, &r.shape))).collect();
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -117,7 +117,7 @@ pub fn best_match(seed: &Root, candidates: &[Root]) -> Option<(usize, bool)> {
 /// candidate whose score could not come within [`AMBIGUITY_MARGIN`] of the best so far (its
 /// MAC taken as 1) is never shaped, so the choice and the flag are those of `best_match` over
 /// all of them, at the cost of the few near ones.
-pub fn best_match_nearest<E>(
+pub(crate) fn best_match_nearest<E>(
     seed: &Root,
     values: &[C64],
     mut shape: impl FnMut(C64) -> Result<DVector<C64>, E>,
@@ -144,7 +144,7 @@ const MAX_REFINE: usize = 200;
 
 /// One end of a bracket: the abscissa, the function value there and what produced it.
 #[derive(Clone, Debug)]
-pub struct BracketEnd<T> {
+pub(crate) struct BracketEnd<T> {
     /// Abscissa (a speed, m/s).
     pub x: f64,
     /// Function value (a real part, 1/s).
@@ -159,7 +159,7 @@ pub struct BracketEnd<T> {
 /// branch seed); `None` means "undefined here" (a lost branch) and shrinks the bracket towards
 /// the left. Returns the end with the smaller |value|, or `None` when the ends do not bracket
 /// a sign change.
-pub fn illinois<T: Clone, E>(
+pub(crate) fn illinois<T: Clone, E>(
     mut lo: BracketEnd<T>,
     mut hi: BracketEnd<T>,
     tolerance: f64,
@@ -203,7 +203,7 @@ pub fn illinois<T: Clone, E>(
 /// Locate `Re s(U) = 0` on a branch between `(u_lo, root_lo)` and `(u_hi, root_hi)` (where the
 /// sign of `Re s` differs) to `tolerance_m_s`, following the branch from the bracket's left
 /// end. Returns the speed and the root there, or `None` when the ends do not bracket a zero.
-pub fn refine_crossing<S: BranchSolver + ?Sized>(
+pub(crate) fn refine_crossing<S: BranchSolver + ?Sized>(
     solver: &S,
     (u_lo, root_lo): (f64, &Root),
     (u_hi, root_hi): (f64, &Root),

@@ -1,6 +1,6 @@
 //! Root-locus figure (as the paper's Figures 4–11): real part and frequency against speed, one
 //! colour per mode, flutter crossings and divergence marked and in the legend. SVG or PNG by
-//! file extension, drawn at full resolution ([`write_figure`]).
+//! file extension, drawn at full resolution (`write_figure`).
 
 use super::style::{line_legend, line_mesh, write_figure, Figure};
 use crate::flutter::{CrossingKind, Stability};
@@ -19,7 +19,7 @@ const FONT_CANDIDATES: [&str; 4] = [
 
 /// Register a system TrueType font as "sans-serif" once per process (plotters draws text with
 /// ab_glyph and ships no font of its own).
-pub fn ensure_font() -> Result<(), String> {
+pub(crate) fn ensure_font() -> Result<(), String> {
     static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -42,7 +42,7 @@ pub fn ensure_font() -> Result<(), String> {
 }
 
 /// Draw the root locus of `result` to `path` (`.svg` or `.png`) at full resolution
-/// ([`write_figure`]); `title` should name the case, the aero model, the flow and the method.
+/// (`write_figure`); `title` should name the case, the aero model, the flow and the method.
 pub fn root_locus(path: &Path, title: &str, result: &Stability) -> Result<(), String> {
     ensure_font()?;
     write_figure(path, (900, 800), &RootLocus { title, result })

@@ -36,9 +36,9 @@ pub use crate::flutter::{reference_frequency, OSCILLATORY_FRACTION};
 pub use screener::{Backend, CpuScreener, ScreenError, Screener};
 
 /// Most retained modes a [`PackedModel`] holds.
-pub const MAX_MODES: usize = 6;
+pub(crate) const MAX_MODES: usize = 6;
 /// Most lift-deficiency poles a [`PackedModel`] holds.
-pub const MAX_POLES: usize = 4;
+pub(crate) const MAX_POLES: usize = 4;
 /// Largest state `(2 + N) n_r` the GPU kernel handles (its function-scope arrays are this big).
 pub const MAX_STATE: usize = 24;
 
@@ -305,7 +305,7 @@ pub fn screen_cpu(model: &ModalModel, flow: Flow, speeds_m_s: &[f64]) -> Vec<Scr
 }
 
 /// One `n_r × n_r` block, row-major, padded to [`MAX_MODES`].
-pub type PackedBlock = [[f32; MAX_MODES]; MAX_MODES];
+pub(crate) type PackedBlock = [[f32; MAX_MODES]; MAX_MODES];
 
 /// The GPU copy of a [`ScaledModel`]: `#[repr(C)]`, only 4-byte scalars and arrays, so its
 /// layout equals the WGSL `PackedModel` struct in `shaders/screen.wgsl` (no padding; 1184 bytes).
@@ -347,7 +347,7 @@ impl PackedModel {
     /// Packs an already scaled model.
     ///
     /// # Errors
-    /// [`PackError::TooLarge`] beyond [`MAX_MODES`], [`MAX_POLES`] or [`MAX_STATE`].
+    /// [`PackError::TooLarge`] beyond `MAX_MODES`, `MAX_POLES` or [`MAX_STATE`].
     pub fn from_scaled(scaled: &ScaledModel) -> Result<Self, PackError> {
         let (n_modes, n_poles) = (scaled.n_modes(), scaled.pole_positions.len());
         if n_modes > MAX_MODES || n_poles > MAX_POLES || scaled.state_size() > MAX_STATE {

@@ -10,10 +10,10 @@
 use super::{StaticProblem, StaticResponse};
 
 /// Default speeds stop at this fraction of the static divergence speed.
-pub const DEFAULT_TOP_FRACTION: f64 = 0.9;
+pub(crate) const DEFAULT_TOP_FRACTION: f64 = 0.9;
 /// Largest deflection, as a fraction of the semi-span, inside the linear model's validity
 /// (small angles `φ ≈ ζ'`, lift normal to the undeformed wing, §S3, §A2).
-pub const LINEAR_DEFLECTION_LIMIT: f64 = 0.1;
+pub(crate) const LINEAR_DEFLECTION_LIMIT: f64 = 0.1;
 /// Most default speeds (about ten at 1–2–5 steps).
 const MAX_DEFAULT_SPEEDS: usize = 20;
 
@@ -23,13 +23,13 @@ pub struct DefaultSpeeds {
     /// Ascending speeds [m/s], all at or below the top.
     pub speeds: Vec<f64>,
     /// Top of the range [m/s]: `0.9 U_D`, or half the divergence scan limit without divergence.
-    pub top_m_s: f64,
+    pub(crate) top_m_s: f64,
     /// One sentence that says where the range stops and why.
     pub note: String,
 }
 
 impl StaticProblem {
-    /// About ten round speeds (a 1–2–5 step) up to `0.9 U_D` ([`DEFAULT_TOP_FRACTION`]), or up
+    /// About ten round speeds (a 1–2–5 step) up to `0.9 U_D` (`DEFAULT_TOP_FRACTION`), or up
     /// to half the divergence scan limit when the wing does not diverge below it.
     pub fn default_speeds(&self) -> DefaultSpeeds {
         let (top, note) = match self.divergence_m_s {
@@ -55,7 +55,7 @@ impl StaticResponse {
     }
 }
 
-/// A warning when a response's largest deflection exceeds [`LINEAR_DEFLECTION_LIMIT`] of the
+/// A warning when a response's largest deflection exceeds `LINEAR_DEFLECTION_LIMIT` of the
 /// semi-span `span_m` (the linear model no longer describes the wing there): from which speed
 /// on, and the largest deflection. `None` when every response is inside the limit.
 pub fn linear_range_warning(responses: &[StaticResponse], span_m: f64) -> Option<String> {

@@ -1,5 +1,5 @@
-//! The batched sweep engine: a sweep spec ([`spec`]) names a case and the fields to vary; its
-//! designs ([`designs`]) are drawn deterministically (grid, Latin hypercube or Sobol), split
+//! The batched sweep engine: a sweep spec (`spec`) names a case and the fields to vary; its
+//! designs (`designs`) are drawn deterministically (grid, Latin hypercube or Sobol), split
 //! into [`shard`]s, evaluated chunk by chunk ([`engine`], screening through a
 //! [`Screener`](crate::screen::Screener)), and written to a resumable, shardable CSV dataset
 //! ([`dataset`]) whose shard parts can be joined again ([`merge`](mod@merge)) and summarised in
@@ -10,10 +10,10 @@
 //! display, and takes the physics as a closure, so that all of that is testable with a fake
 //! evaluator.
 
-pub mod cache;
+pub(crate) mod cache;
 pub mod dataset;
 pub mod design_set;
-pub mod designs;
+pub(crate) mod designs;
 pub mod engine;
 pub mod manifest;
 pub mod merge;
@@ -21,7 +21,7 @@ pub mod run;
 pub mod shard;
 mod screened;
 pub mod slurm;
-pub mod spec;
+pub(crate) mod spec;
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -196,9 +196,9 @@ pub struct RunSummary {
     /// Designs of the shard found already written (by an interrupted earlier run).
     pub already_done: usize,
     /// Wall-clock time of this call, seconds.
-    pub elapsed_s: f64,
+    pub(crate) elapsed_s: f64,
     /// Wall-clock time spent writing chunks (append, fsync, sidecar), seconds.
-    pub write_s: f64,
+    pub(crate) write_s: f64,
 }
 
 /// Evaluates every design of the writer's shard that is not written yet, `chunk_size` designs at a

@@ -51,7 +51,7 @@ fn written_files(out: &Path) -> Vec<PathBuf> {
 /// Checks where dataset `out` goes, before anything is computed: its format is supported by this
 /// build, its folder exists and is a folder, `out` is not a folder, and no file the run writes is
 /// one of `inputs`.
-pub fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), SweepError> {
+pub(crate) fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), SweepError> {
     let refuse = |path: &Path, message: String| SweepError::Output {
         path: path.to_path_buf(),
         message,
@@ -79,7 +79,7 @@ pub fn check_output_location(out: &Path, inputs: &[PathBuf]) -> Result<(), Sweep
 }
 
 /// Refuses, unless `force`, a run whose dataset, manifest or plot already exists.
-pub fn refuse_existing_outputs(out: &Path, force: bool) -> Result<(), SweepError> {
+pub(crate) fn refuse_existing_outputs(out: &Path, force: bool) -> Result<(), SweepError> {
     if force {
         return Ok(());
     }

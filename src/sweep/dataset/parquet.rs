@@ -27,7 +27,7 @@ use crate::sweep::manifest::{io, Manifest};
 use crate::sweep::SweepError;
 
 /// Rows per row group of a written file.
-pub const ROW_GROUP_ROWS: usize = 65_536;
+pub(crate) const ROW_GROUP_ROWS: usize = 65_536;
 
 fn failure(path: &Path) -> impl Fn(String) -> SweepError + '_ {
     move |message| SweepError::Dataset { path: path.to_path_buf(), message }
@@ -196,7 +196,7 @@ fn open(path: &Path) -> Result<SerializedFileReader<File>, SweepError> {
 }
 
 /// The manifest stored in the metadata of the Parquet dataset `path`.
-pub fn read_manifest(path: &Path) -> Result<Manifest, SweepError> {
+pub(crate) fn read_manifest(path: &Path) -> Result<Manifest, SweepError> {
     let fail = failure(path);
     let reader = open(path)?;
     let metadata = reader.metadata().file_metadata().key_value_metadata();

@@ -57,7 +57,7 @@ fn pk_equals_lag_state_for_pazy_mst_swept() {
 
 /// The real root of the SQU state matrix nearest zero, signed (§F2 p method, no pencil).
 fn real_root_nearest_zero(wing: &WingModel, u: f64) -> f64 {
-    let scale = wing.model.frequencies_rad_s.iter().cloned().fold(1.0, f64::max);
+    let scale = wing.model.structure.frequencies_rad_s.iter().cloned().fold(1.0, f64::max);
     state_eigenvalues(&wing.model, Flow::Squ, u)
         .expect("roots")
         .into_iter()

@@ -27,7 +27,7 @@ fn scaled_state_matrix_is_the_time_scaled_model_state_matrix() {
         for flow in [Flow::Squ, Flow::Unsteady] {
             let scaled = ScaledModel::new(&model, flow).unwrap();
             let w = scaled.omega_ref_rad_s;
-            assert_eq!(w, model.frequencies_rad_s.iter().copied().fold(0.0, f64::max));
+            assert_eq!(w, model.structure.frequencies_rad_s.iter().copied().fold(0.0, f64::max));
             assert_eq!(w, reference_frequency(&model));
             for u in [0.0, 17.0, 140.0] {
                 let a = model.state_matrix(flow, u).unwrap();
@@ -138,7 +138,7 @@ fn real_root_growth_changes_sign_at_the_steady_divergence_speed() {
 fn singular_mass_is_reported_and_screens_as_not_converged() {
     let mut rng = ChaCha8Rng::seed_from_u64(14);
     let mut model = synthetic::wing(&mut rng, 3);
-    model.aero_mass = model.structural_mass.clone(); // M_s − M_0 = 0
+    model.aero.mass = model.structure.mass.clone(); // M_s − M_0 = 0
     assert_eq!(ScaledModel::new(&model, Flow::Squ).unwrap_err(), PackError::SingularMass);
     let p = screen_cpu(&model, Flow::Squ, &[10.0, 20.0]);
     assert!(p.iter().all(|p| !p.converged && p.max_oscillatory_real.is_nan() && p.min_damping_ratio.is_nan()));
@@ -150,8 +150,8 @@ fn packing_refuses_models_beyond_the_shader_arrays() {
     let six = synthetic::wing(&mut rng, 6);
     assert_eq!(PackedModel::new(&six, Flow::Unsteady).unwrap().state_size(), MAX_STATE);
     let mut three_poles = six.clone();
-    three_poles.lift_deficiency.weights.push(0.01);
-    three_poles.lift_deficiency.poles.push(1.0);
+    three_poles.aero.lift_deficiency.weights.push(0.01);
+    three_poles.aero.lift_deficiency.poles.push(1.0);
     assert_eq!(
         PackedModel::new(&three_poles, Flow::Unsteady).unwrap_err(),
         PackError::TooLarge { n_modes: 6, n_poles: 3 }

@@ -153,7 +153,7 @@ fn rayleigh_dampers_give_the_damping_ratio_of_an_uncoupled_section() {
     let section = TypicalSection::from_case(&c, DEFAULT_SPAN_FRACTION).expect("tuned").section;
     let (model, modes, _) = section.modal_model(&c, Sst).expect("section model");
     for (r, w) in modes.omega.iter().enumerate() {
-        assert_close("modal damping 2ςω", model.structural_damping[(r, r)], 2.0 * 0.02 * w, 1e-9);
+        assert_close("modal damping 2ςω", model.structure.damping[(r, r)], 2.0 * 0.02 * w, 1e-9);
     }
 }
 

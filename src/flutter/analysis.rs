@@ -173,7 +173,7 @@ pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Sta
     check_speeds(speeds)?;
     let flow = method.flow();
     let state_space = StateSpace::new(model, flow);
-    let core = Core { labels: &model.labels, reference_chord_m: model.reference_chord_m, divergence_m_s: divergence_speed(model)? };
+    let core = Core { labels: &model.structure.labels, reference_chord_m: model.aero.reference_chord_m, divergence_m_s: divergence_speed(model)? };
     let mut out = core.assess(&state_space, structural_roots(model), speeds)?;
     if method == Method::Pk {
         core.use_pk_locus(&mut out, &PkSolver::new(model), structural_roots(model), speeds)?;

@@ -2,7 +2,7 @@
 //! that evaluates its stability. Small (a few `n_r × n_r` matrices), cheap to copy, and the unit
 //! the sweep engine ships to the GPU.
 
-use crate::aero::{LiftDeficiency, ModalAero};
+use crate::aero::ModalAero;
 use crate::structure::ModalStructure;
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -23,7 +23,7 @@ pub const OSCILLATORY_FRACTION: f64 = 1e-3;
 /// also keeps the screen's scaled state-matrix entries `O(1)`); `f64::MIN_POSITIVE` for a model
 /// without one.
 pub fn reference_frequency(model: &ModalModel) -> f64 {
-    model.frequencies_rad_s.iter().copied().fold(f64::MIN_POSITIVE, f64::max)
+    model.structure.frequencies_rad_s.iter().copied().fold(f64::MIN_POSITIVE, f64::max)
 }
 
 /// Which airload enters the equations (§A4, §A5).
@@ -45,55 +45,22 @@ pub enum Flow {
 /// sweep factors (`Ū = U cos Λ`) are already folded into the matrices.
 #[derive(Clone, Debug)]
 pub struct ModalModel {
-    /// Natural circular frequencies `ω_i` [rad/s] of the retained modes, ascending.
-    pub frequencies_rad_s: Vec<f64>,
-    /// Mode labels (`1B`, `1T`, …), one per retained mode.
-    pub labels: Vec<String>,
-    /// Structural mass `M_s` (identity for mass-normalised modes).
-    pub structural_mass: DMatrix<f64>,
-    /// Structural stiffness `K_s = diag(ω²)`.
-    pub structural_stiffness: DMatrix<f64>,
-    /// Structural damping `C_s = diag(2 ς ω)` (zero without a damping ratio).
-    pub structural_damping: DMatrix<f64>,
-    /// Non-circulatory apparent mass `M_0` [per U⁰].
-    pub aero_mass: DMatrix<f64>,
-    /// Non-circulatory aerodynamic damping `C_1` [per U].
-    pub aero_damping: DMatrix<f64>,
-    /// Circulatory damping `C_1^c` [per U], full downwash (unsteady flow).
-    pub circulatory_damping: DMatrix<f64>,
-    /// Circulatory damping without the `x_CP θ̇` downwash term (SQU, §A5) [per U].
-    pub circulatory_damping_squ: DMatrix<f64>,
-    /// Circulatory stiffness `K_2^c` [per U²].
-    pub circulatory_stiffness: DMatrix<f64>,
-    /// Lift-deficiency function used by unsteady flow.
-    pub lift_deficiency: LiftDeficiency,
-    /// Reference (root) chord `c_r` of the reduced frequency `k = ω c_r / 2U` [m].
-    pub reference_chord_m: f64,
+    /// The structure's reduced matrices `M_s`, `K_s`, `C_s`, frequencies and labels (§S4).
+    pub structure: ModalStructure,
+    /// The aerodynamic operators `M_0`, `C_1`, `C_1^c`, `K_2^c` and the lift deficiency (§F1, §A4).
+    pub aero: ModalAero,
 }
 
 impl ModalModel {
     /// Couples the structure's reduced matrices (§S4) with the aerodynamic operators on the
     /// same modes (§F1): the aero matrices enter as `M_s − M_0`, `C_s − U C_1 − …`.
     pub fn new(structure: ModalStructure, aero: ModalAero) -> ModalModel {
-        ModalModel {
-            frequencies_rad_s: structure.frequencies_rad_s,
-            labels: structure.labels,
-            structural_mass: structure.mass,
-            structural_stiffness: structure.stiffness,
-            structural_damping: structure.damping,
-            aero_mass: aero.mass,
-            aero_damping: aero.damping,
-            circulatory_damping: aero.circulatory_damping,
-            circulatory_damping_squ: aero.circulatory_damping_squ,
-            circulatory_stiffness: aero.circulatory_stiffness,
-            lift_deficiency: aero.lift_deficiency,
-            reference_chord_m: aero.reference_chord_m,
-        }
+        ModalModel { structure, aero }
     }
 
     /// Number of retained modes `n_r`.
     pub fn n_modes(&self) -> usize {
-        self.frequencies_rad_s.len()
+        self.structure.frequencies_rad_s.len()
     }
 
     /// Roots with `|Im s|` above this [rad/s] are oscillatory ([`OSCILLATORY_FRACTION`]).
@@ -103,19 +70,19 @@ impl ModalModel {
 
     /// Total mass matrix `M_s − M_0`.
     pub(crate) fn total_mass(&self) -> DMatrix<f64> {
-        &self.structural_mass - &self.aero_mass
+        &self.structure.mass - &self.aero.mass
     }
 
     /// Steady aeroelastic stiffness `K_s − U² K_2^c` (`C(0) = 1`), whose singularity is divergence.
     pub(crate) fn steady_stiffness(&self, speed_m_s: f64) -> DMatrix<f64> {
-        &self.structural_stiffness - &self.circulatory_stiffness * (speed_m_s * speed_m_s)
+        &self.structure.stiffness - &self.aero.circulatory_stiffness * (speed_m_s * speed_m_s)
     }
 
     /// Size of the first-order state for a flow model: `2 n_r` (SQU) or `(2 + N) n_r` (§F4).
     pub fn state_size(&self, flow: Flow) -> usize {
         match flow {
             Flow::Squ => 2 * self.n_modes(),
-            Flow::Unsteady => (2 + self.lift_deficiency.poles.len()) * self.n_modes(),
+            Flow::Unsteady => (2 + self.aero.lift_deficiency.poles.len()) * self.n_modes(),
         }
     }
 }
@@ -137,23 +104,23 @@ impl ModalModel {
         let (stiffness, damping) = match flow {
             Flow::Squ => (
                 self.steady_stiffness(u),
-                &self.structural_damping - (&self.aero_damping + &self.circulatory_damping_squ) * u,
+                &self.structure.damping - (&self.aero.damping + &self.aero.circulatory_damping_squ) * u,
             ),
             Flow::Unsteady => {
-                let ld = &self.lift_deficiency;
+                let ld = &self.aero.lift_deficiency;
                 let a0 = ld.steady_part();
-                let lag_rate = 2.0 * u / self.reference_chord_m;
+                let lag_rate = 2.0 * u / self.aero.reference_chord_m;
                 let sum_ab: f64 = ld.weights.iter().zip(&ld.poles).map(|(a, b)| a * b).sum();
-                let k = &self.structural_stiffness
-                    - &self.circulatory_stiffness * (a0 * u * u)
-                    - &self.circulatory_damping * (sum_ab * lag_rate * u);
-                let c = &self.structural_damping
-                    - &self.aero_damping * u
-                    - &self.circulatory_damping * (a0 * u);
+                let k = &self.structure.stiffness
+                    - &self.aero.circulatory_stiffness * (a0 * u * u)
+                    - &self.aero.circulatory_damping * (sum_ab * lag_rate * u);
+                let c = &self.structure.damping
+                    - &self.aero.damping * u
+                    - &self.aero.circulatory_damping * (a0 * u);
                 for (j, (aj, bj)) in ld.weights.iter().zip(&ld.poles).enumerate() {
                     let col = (2 + j) * n;
-                    let coupling = (&self.circulatory_stiffness * (u * u)
-                        - &self.circulatory_damping * (lag_rate * bj * u))
+                    let coupling = (&self.aero.circulatory_stiffness * (u * u)
+                        - &self.aero.circulatory_damping * (lag_rate * bj * u))
                         * (aj * bj);
                     a.view_mut((n, col), (n, n)).copy_from(&(&minv * coupling));
                     for i in 0..n {

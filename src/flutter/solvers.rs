@@ -119,9 +119,9 @@ const PK_TOLERANCE: f64 = 1e-9;
 impl<'a> PkSolver<'a> {
     /// A p-k solver for one model (its matrices made complex once).
     pub fn new(model: &'a ModalModel) -> Self {
-        let matrices = model.structural_mass.clone().try_inverse().map(|minv| {
+        let matrices = model.structure.mass.clone().try_inverse().map(|minv| {
             let m = model;
-            [&m.structural_stiffness, &m.aero_mass, &m.aero_damping, &m.circulatory_damping, &m.circulatory_stiffness, &m.structural_damping]
+            [&m.structure.stiffness, &m.aero.mass, &m.aero.damping, &m.aero.circulatory_damping, &m.aero.circulatory_stiffness, &m.structure.damping]
                 .map(|x| complexify(&(&minv * x)))
         });
         PkSolver { model, matrices }
@@ -132,8 +132,8 @@ impl<'a> PkSolver<'a> {
     fn harmonic_stiffness(&self, speed_m_s: f64, omega: f64) -> Option<DMatrix<C64>> {
         let [ks, m0, c1, c1c, k2c, _] = self.matrices.as_ref()?;
         let u = speed_m_s;
-        let k = omega * self.model.reference_chord_m / (2.0 * u);
-        let c = self.model.lift_deficiency.at_reduced_frequency(k);
+        let k = omega * self.model.aero.reference_chord_m / (2.0 * u);
+        let c = self.model.aero.lift_deficiency.at_reduced_frequency(k);
         let iw = C64::new(0.0, omega);
         let (w2, c1_gain, c1c_gain, k2c_gain) = (C64::new(omega * omega, 0.0), iw * u, iw * u * c, c * u * u);
         Some(DMatrix::from_fn(ks.nrows(), ks.ncols(), |i, j| {
@@ -148,7 +148,7 @@ impl<'a> PkSolver<'a> {
     fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let kq = self.harmonic_stiffness(speed_m_s, omega).ok_or(FlutterError::SingularMass)?;
         let n = self.model.n_modes();
-        let a = if self.model.structural_damping.iter().all(|&c| c == 0.0) {
+        let a = if self.model.structure.damping.iter().all(|&c| c == 0.0) {
             kq
         } else {
             let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[5];
@@ -177,7 +177,7 @@ impl BranchSolver for PkSolver<'_> {
     type Error = FlutterError;
 
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
-        let lost_below = 1e-4 * self.model.frequencies_rad_s.first().copied().unwrap_or(1.0);
+        let lost_below = 1e-4 * self.model.structure.frequencies_rad_s.first().copied().unwrap_or(1.0);
         let mut w0 = seed.s.im.max(lost_below);
         let Some((r0, mut ambiguous)) = self.root_at(speed_m_s, w0, seed)? else { return Ok(None) };
         let mut g0 = r0.s.im - w0;
@@ -206,8 +206,8 @@ impl BranchSolver for PkSolver<'_> {
 /// for the largest positive real eigenvalue `ν` of `K_s⁻¹ K_2^c`. `None` when no real positive
 /// `ν` exists (no divergence).
 pub fn divergence_speed(model: &ModalModel) -> Result<Option<f64>, FlutterError> {
-    let ks_inv = model.structural_stiffness.clone().try_inverse().ok_or(FlutterError::SingularMass)?;
-    let p = ks_inv * &model.circulatory_stiffness;
+    let ks_inv = model.structure.stiffness.clone().try_inverse().ok_or(FlutterError::SingularMass)?;
+    let p = ks_inv * &model.aero.circulatory_stiffness;
     let scale = p.amax().max(f64::MIN_POSITIVE);
     let nu = real_eigenvalues(&p)?
         .into_iter()
@@ -222,7 +222,7 @@ pub fn structural_roots(model: &ModalModel) -> Vec<Root> {
     let n = model.n_modes();
     (0..n)
         .map(|r| Root {
-            s: C64::new(0.0, model.frequencies_rad_s[r]),
+            s: C64::new(0.0, model.structure.frequencies_rad_s[r]),
             shape: DVector::from_fn(n, |i, _| C64::new(if i == r { 1.0 } else { 0.0 }, 0.0)),
             slope: None,
         })

@@ -51,5 +51,5 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<C64>> {
 /// The divergence pencil `K_s⁻¹ K_2^c` (§F2), whose largest positive real eigenvalue `ν` gives
 /// `U_D = ν^{−1/2}`.
 pub(crate) fn divergence_pencil(model: &ModalModel) -> Option<DMatrix<f64>> {
-    Some(model.structural_stiffness.clone().try_inverse()? * &model.circulatory_stiffness)
+    Some(model.structure.stiffness.clone().try_inverse()? * &model.aero.circulatory_stiffness)
 }

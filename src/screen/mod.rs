@@ -164,18 +164,18 @@ impl ScaledModel {
         }
         let minv = model.total_mass().try_inverse().ok_or(PackError::SingularMass)?;
         let (w1, w2) = (1.0 / omega, 1.0 / (omega * omega));
-        let lag_per_speed = 2.0 / model.reference_chord_m; // 2/c_r [1/m]
-        let k2c = &model.circulatory_stiffness;
-        let c1c = &model.circulatory_damping;
+        let lag_per_speed = 2.0 / model.aero.reference_chord_m; // 2/c_r [1/m]
+        let k2c = &model.aero.circulatory_stiffness;
+        let c1c = &model.aero.circulatory_damping;
         let (displacement_u2, velocity_u1, poles, lag_coupling_u2) = match flow {
             Flow::Squ => (
                 &minv * k2c * w2,
-                &minv * (&model.aero_damping + &model.circulatory_damping_squ) * w1,
+                &minv * (&model.aero.damping + &model.aero.circulatory_damping_squ) * w1,
                 Vec::new(),
                 Vec::new(),
             ),
             Flow::Unsteady => {
-                let ld = &model.lift_deficiency;
+                let ld = &model.aero.lift_deficiency;
                 let a0 = ld.steady_part();
                 let sum_ab: f64 = ld.weights.iter().zip(&ld.poles).map(|(a, b)| a * b).sum();
                 let couplings = ld
@@ -186,7 +186,7 @@ impl ScaledModel {
                     .collect();
                 (
                     &minv * (k2c * a0 + c1c * (sum_ab * lag_per_speed)) * w2,
-                    &minv * (&model.aero_damping + c1c * a0) * w1,
+                    &minv * (&model.aero.damping + c1c * a0) * w1,
                     ld.poles.clone(),
                     couplings,
                 )
@@ -196,9 +196,9 @@ impl ScaledModel {
             omega_ref_rad_s: omega,
             lag_rate_per_speed: lag_per_speed / omega,
             pole_positions: poles,
-            displacement_u0: -(&minv * &model.structural_stiffness) * w2,
+            displacement_u0: -(&minv * &model.structure.stiffness) * w2,
             displacement_u2,
-            velocity_u0: -(&minv * &model.structural_damping) * w1,
+            velocity_u0: -(&minv * &model.structure.damping) * w1,
             velocity_u1,
             lag_coupling_u2,
         };

@@ -132,7 +132,7 @@ impl<'a> QuasiLinear<'a> {
         let count = self.wing.modes.omega.len();
         let modes = aligned_modes(&self.wing.chain, &self.wing.modes, Modes::compute(&chain, count, ModeSolver::Banded)?);
         let mut model = modal_model(&self.wing.case, &chain, &modes, &self.wing.scaling);
-        model.labels = self.wing.model.labels.clone();
+        model.structure.labels = self.wing.model.structure.labels.clone();
         let built = Rc::new(SpeedModel { model, response });
         self.cache.borrow_mut().push((speed_m_s, Rc::clone(&built)));
         Ok(built)
@@ -269,7 +269,7 @@ pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) ->
     }
     let base = &ql.wing.model;
     let solver = QuasiLinearSolver { ql, method: if method == Method::Pk { Method::LagStateP } else { method } };
-    let core = Core { labels: &base.labels, reference_chord_m: base.reference_chord_m, divergence_m_s: divergence };
+    let core = Core { labels: &base.structure.labels, reference_chord_m: base.aero.reference_chord_m, divergence_m_s: divergence };
     let mut out: Stability = core.assess(&solver, structural_roots(base), &kept)?;
     if method == Method::Pk {
         core.use_pk_locus(&mut out, &QuasiLinearSolver { ql, method }, structural_roots(base), &kept)?;
@@ -285,7 +285,7 @@ pub fn quasi_linear_flutter(ql: &QuasiLinear, method: Method, speeds: &[f64]) ->
     let mut tip_static = Vec::new();
     for &u in &kept {
         let m = ql.model_at(u)?;
-        for (label, w) in m.model.labels.iter().zip(&m.model.frequencies_rad_s) {
+        for (label, w) in m.model.structure.labels.iter().zip(&m.model.structure.frequencies_rad_s) {
             wind_off.push(WindOffPoint { speed_m_s: u, mode: label.clone(), frequency_hz: w / TAU });
         }
         tip_static.push((m.response.tip_deflection_m(), m.response.tip_twist_rad()));

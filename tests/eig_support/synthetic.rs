@@ -6,7 +6,8 @@
 
 #![allow(dead_code)]
 
-use barchain::aero::LiftDeficiency;
+use barchain::aero::{LiftDeficiency, ModalAero};
+use barchain::structure::ModalStructure;
 use barchain::flutter::ModalModel;
 use nalgebra::DMatrix;
 use rand::Rng;
@@ -36,11 +37,11 @@ pub fn wing_with(rng: &mut impl Rng, n_modes: usize, aero_damping: bool) -> Moda
             continue;
         }
         for m in [
-            &mut model.aero_mass,
-            &mut model.aero_damping,
-            &mut model.circulatory_damping,
-            &mut model.circulatory_damping_squ,
-            &mut model.circulatory_stiffness,
+            &mut model.aero.mass,
+            &mut model.aero.damping,
+            &mut model.aero.circulatory_damping,
+            &mut model.aero.circulatory_damping_squ,
+            &mut model.aero.circulatory_stiffness,
         ] {
             *m *= density_factor;
         }
@@ -123,33 +124,36 @@ fn raw_wing(rng: &mut impl Rng, n_modes: usize, aero_damping: bool) -> ModalMode
         let z = DMatrix::zeros(n_modes, n_modes);
         (z.clone(), z.clone(), z)
     };
-    ModalModel {
+    let structure = ModalStructure {
         labels: (0..n_modes).map(|i| format!("M{}", i + 1)).collect(),
-        structural_mass: DMatrix::identity(n_modes, n_modes),
-        structural_stiffness: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+        mass: DMatrix::identity(n_modes, n_modes),
+        stiffness: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
             n_modes,
             omega.iter().map(|w| w * w),
         )),
-        structural_damping: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+        damping: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
             n_modes,
             omega.iter().map(|w| 2.0 * damping_ratio * w),
         )),
         frequencies_rad_s: omega,
-        aero_mass: m0,
-        aero_damping: c1,
+    };
+    let aero = ModalAero {
+        mass: m0,
+        damping: c1,
         circulatory_damping: c1c,
         circulatory_damping_squ: c1c_squ,
         circulatory_stiffness: k2c,
         lift_deficiency: LiftDeficiency::jones_2d(),
         reference_chord_m: chord,
-    }
+    };
+    ModalModel::new(structure, aero)
 }
 
 /// Divergence speed from the steady stiffness (§F2): `U_D² =` smallest positive real eigenvalue
 /// of `K_s⁻¹ K_2^c` inverted. `None` if the wing never diverges.
 pub fn divergence_speed(model: &ModalModel) -> Option<f64> {
-    let kinv = model.structural_stiffness.clone().try_inverse()?;
-    let eig = barchain::eig::eigenvalues(&(kinv * &model.circulatory_stiffness)).ok()?;
+    let kinv = model.structure.stiffness.clone().try_inverse()?;
+    let eig = barchain::eig::eigenvalues(&(kinv * &model.aero.circulatory_stiffness)).ok()?;
     eig.iter()
         .filter(|z| z.im.abs() < 1e-12 * z.norm().max(1e-300) && z.re > 0.0)
         .map(|z| 1.0 / z.re.sqrt())

@@ -54,20 +54,25 @@ impl WingModel {
         WingModel::assemble(case, theory, Some(self), None)
     }
 
-    /// [`WingModel::rebuild`] with the modes of the nearby `case` given (continued along their
+    /// [`WingModel::rebuild`] with the bar chain of the nearby `case` and its modes given (continued along their
     /// derivatives, theory.md §G5) instead of solved.
-    pub(crate) fn rebuild_with(&self, case: &Case, theory: StripTheory, modes: Modes) -> Result<WingModel, Error> {
-        WingModel::assemble(case, theory, Some(self), Some(modes))
+    pub(crate) fn rebuild_with(&self, case: &Case, theory: StripTheory, chain: BarChain, modes: Modes) -> Result<WingModel, Error> {
+        WingModel::assemble(case, theory, Some(self), Some((chain, modes)))
     }
 
-    fn assemble(case: &Case, theory: StripTheory, near: Option<&WingModel>, given: Option<Modes>) -> Result<WingModel, Error> {
-        let chain = BarChain::from_case(case, case.analysis.segments);
+    fn assemble(case: &Case, theory: StripTheory, near: Option<&WingModel>, given: Option<(BarChain, Modes)>) -> Result<WingModel, Error> {
         let count = case.analysis.modes;
-        let modes = match (given, near) {
-            (Some(modes), _) => modes,
-            (None, Some(w)) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
-            (None, Some(w)) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
-            _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
+        let (chain, modes) = match given {
+            Some(given) => given,
+            None => {
+                let chain = BarChain::from_case(case, case.analysis.segments);
+                let modes = match near {
+                    Some(w) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
+                    Some(w) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
+                    _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
+                };
+                (chain, modes)
+            }
         };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
         let same_strips = |w: &WingModel| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());

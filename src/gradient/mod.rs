@@ -153,7 +153,8 @@ fn perturbed(base: &WingModel, theory: StripTheory, moved: &[Case; 2], h: f64, m
         None => modal.insert(base.modes.sensitivity(&base.chain)?),
     };
     let d = sensitivity.derivative(&chains[0], &chains[1], h);
-    Ok([base.rebuild_with(&moved[0], theory, base.modes.stepped(&d, h))?, base.rebuild_with(&moved[1], theory, base.modes.stepped(&d, -h))?])
+    let [plus, minus] = chains;
+    Ok([base.rebuild_with(&moved[0], theory, plus, base.modes.stepped(&d, h))?, base.rebuild_with(&moved[1], theory, minus, base.modes.stepped(&d, -h))?])
 }
 
 /// The flutter root and divergence eigenvalue of a perturbed wing that continue the base ones,

@@ -138,7 +138,7 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
         p *= inv_s;
         q *= inv_s;
         r *= inv_s;
-        for i in m + 2..=nn {
+        for i in m + 2..hi {
             h[i * n + i - 2] = 0.0;
             if i != m + 2 {
                 h[i * n + i - 3] = 0.0;
@@ -183,42 +183,41 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
             let inv_p = 1.0 / p;
             q *= inv_p;
             r *= inv_p;
-            // Rows k, k+1, k+2 over the window's columns.
-            {
-                let (r0, rest) = h[k * n..].split_at_mut(n);
-                let (r1, rest) = rest.split_at_mut(n);
-                let (r0, r1) = (&mut r0[k..hi], &mut r1[k..hi]);
-                if last {
-                    for (a0, a1) in r0.iter_mut().zip(r1.iter_mut()) {
-                        let pp = *a0 + q * *a1;
-                        *a1 -= pp * yr;
-                        *a0 -= pp * xr;
-                    }
-                } else {
-                    let r2 = &mut rest[k..hi];
-                    for ((a0, a1), a2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
-                        let pp = *a0 + q * *a1 + r * *a2;
-                        *a2 -= pp * zr;
-                        *a1 -= pp * yr;
-                        *a0 -= pp * xr;
+            // Rows k, k+1, k+2 over the window's columns k..hi, then columns k, k+1, k+2 over
+            // the window's rows l..=min(nn, k + 3) (each row's three entries as one chunk, so
+            // that the loops carry no index arithmetic or bounds checks).
+            let (r0, rest) = h[k * n..].split_at_mut(n);
+            let (r1, rest) = rest.split_at_mut(n);
+            let (r0, r1) = (&mut r0[k..hi], &mut r1[k..hi]);
+            let rows = l * n + k..nn.min(k + 3) * n + k;
+            if last {
+                for (a0, a1) in r0.iter_mut().zip(r1.iter_mut()) {
+                    let pp = *a0 + q * *a1;
+                    *a1 -= pp * yr;
+                    *a0 -= pp * xr;
+                }
+                for row in h[rows.start..rows.end + 2].chunks_mut(n) {
+                    if let [c0, c1, ..] = row {
+                        let pp = xr * *c0 + yr * *c1;
+                        *c1 -= pp * q;
+                        *c0 -= pp;
                     }
                 }
-            }
-            // Columns k, k+1, k+2 over the window's rows.
-            let imax = nn.min(k + 3);
-            for i in l..=imax {
-                let at = i * n + k;
-                if last {
-                    let c: &mut [f64; 2] = (&mut h[at..at + 2]).try_into().expect("two columns");
-                    let pp = xr * c[0] + yr * c[1];
-                    c[1] -= pp * q;
-                    c[0] -= pp;
-                } else {
-                    let c: &mut [f64; 3] = (&mut h[at..at + 3]).try_into().expect("three columns");
-                    let pp = xr * c[0] + yr * c[1] + zr * c[2];
-                    c[2] -= pp * r;
-                    c[1] -= pp * q;
-                    c[0] -= pp;
+            } else {
+                let r2 = &mut rest[k..hi];
+                for ((a0, a1), a2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
+                    let pp = *a0 + q * *a1 + r * *a2;
+                    *a2 -= pp * zr;
+                    *a1 -= pp * yr;
+                    *a0 -= pp * xr;
+                }
+                for row in h[rows.start..rows.end + 3].chunks_mut(n) {
+                    if let [c0, c1, c2, ..] = row {
+                        let pp = xr * *c0 + yr * *c1 + zr * *c2;
+                        *c2 -= pp * r;
+                        *c1 -= pp * q;
+                        *c0 -= pp;
+                    }
                 }
             }
         }

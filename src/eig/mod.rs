@@ -158,7 +158,8 @@ pub fn eigenvalues_and_vectors(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, H
     if a.iter().any(|v| !v.is_finite()) {
         return Err(EigError::NonFinite);
     }
-    let mut buf: Vec<f64> = a.transpose().as_slice().to_vec();
+    // nalgebra is column-major: read the row-major buffer straight from it.
+    let mut buf: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
     let mut keep = Reduction::new(n);
     let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
     let cap = max_sweeps(n);

@@ -3,12 +3,15 @@
 //! `(A − λ I) w = v` is solved with one LU factorisation (partial pivoting); pivots below
 //! `ε ‖A‖₁` are replaced by `ε ‖A‖₁` (LAPACK `hsein`'s device), so an exact eigenvalue does not
 //! make the factorisation fail — it makes `w` huge, dominated by the wanted eigenvector. A few
-//! steps from up to three start vectors, each accepted by its residual.
+//! steps from up to three start vectors, each accepted by its residual. The iteration works in
+//! one `n`-vector buffer per eigenvector and reads the matrix in place (no copy, no transpose).
 
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector, DVectorView};
 
+/// Complex f64.
+type C = Complex<f64>;
 /// A complex eigenvector.
-type Vector = DVector<Complex<f64>>;
+type Vector = DVector<C>;
 
 /// Inverse-iteration steps per start vector (one or two are normally enough).
 const MAX_STEPS: usize = 4;
@@ -28,10 +31,20 @@ const RESIDUAL_TOL: f64 = 1e-6;
 /// phase, so vectors at neighbouring speeds compare directly; MAC is phase-free anyway).
 /// Returns `None` for a non-square or non-finite input, or when no start vector reaches the
 /// residual `1e-6 ‖A‖₁` within the step cap (i.e. `lambda` is not an eigenvalue of `a`).
-pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
-    let (lu, norm) = factor(a, lambda)?;
-    let a = a.map(|x| Complex::new(x, 0.0));
-    iterate(&lu, norm, |v| residual(&a, a.nrows(), lambda, v, false), |v| lu.solve(v)).map(fix_phase)
+pub fn eigenvector(a: &DMatrix<f64>, lambda: C) -> Option<Vector> {
+    let n = a.nrows();
+    if n == 0 || a.ncols() != n || !is_finite(lambda) || a.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())).max(lambda.norm());
+    let entry = |i: usize, j: usize| a[(i, j)];
+    let lu = ShiftedLu::new(n, n, entry, lambda, f64::EPSILON * norm);
+    let mut v = vec![C::new(0.0, 0.0); n];
+    iterate(&mut v, norm, |x| lu.solve(x), |x| residual(n, entry, lambda, x, false)).then(|| {
+        let mut v = DVector::from_vec(v);
+        fix_phase(&mut v);
+        v
+    })
 }
 
 /// A matrix reduced once to upper Hessenberg form `H = Qᴴ B Q` (`Q` unitary) of `B = D⁻¹ A D`
@@ -42,17 +55,17 @@ pub fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<DVector<Com
 /// residual test (`‖·‖₂` is unitarily invariant) as [`eigenvector`], relative to `‖A‖₁` of the
 /// complex matrix or `‖H‖₁` of the balanced real one (the matrix its eigenvalues came from).
 pub struct HessenbergVectors {
-    q: Basis,
-    h: DMatrix<Complex<f64>>,
+    form: Form,
     norm: f64,
 }
 
-/// The map `y ↦ x` from a vector of `H` to one of the reduced matrix.
-enum Basis {
+/// `H` and the map `y ↦ x` from a vector of `H` to one of the reduced matrix.
+enum Form {
     /// `x = Q y` (complex matrices).
-    Complex(DMatrix<Complex<f64>>),
-    /// `x = D Q y` (`D⁻¹ Q y` for `Aᵀ`) with a real `Q` kept as its reflectors (real matrices).
-    Real { reflectors: Vec<f64>, scale: Vec<f64> },
+    Complex { q: DMatrix<C>, h: DMatrix<C> },
+    /// `x = D Q y` (`D⁻¹ Q y` for `Aᵀ`) with a real `Q` kept as its reflectors and a real
+    /// row-major `H` (real matrices).
+    Real { h: Vec<f64>, reflectors: Vec<f64>, scale: Vec<f64> },
 }
 
 /// What [`super::eigenvalues_and_vectors`] keeps of its reduction (row-major buffers): the
@@ -74,58 +87,38 @@ impl HessenbergVectors {
     /// The vectors of a real matrix from its kept reduction.
     pub(crate) fn from_reduction(r: Reduction) -> Self {
         let n = r.scale.len();
-        let complexify = |m: &[f64]| DMatrix::from_fn(n, n, |i, j| Complex::new(m[i * n + j], 0.0));
-        let norm = one_norm((0..n).map(|j| (0..n).map(|i| r.h[i * n + j].abs()).sum()));
-        HessenbergVectors { q: Basis::Real { reflectors: r.reflectors, scale: r.scale }, h: complexify(&r.h), norm }
+        // Column sums over the Hessenberg part (the zeros below it add nothing).
+        let norm = one_norm((0..n).map(|j| (0..n.min(j + 2)).map(|i| r.h[i * n + j].abs()).sum()));
+        HessenbergVectors { form: Form::Real { h: r.h, reflectors: r.reflectors, scale: r.scale }, norm }
     }
 
     /// Reduces a complex square matrix (right eigenvectors only); `None` for a non-square,
     /// empty or non-finite one.
-    pub fn complex(a: &DMatrix<Complex<f64>>) -> Option<Self> {
-        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+    pub fn complex(a: &DMatrix<C>) -> Option<Self> {
+        if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !is_finite(*v)) {
             return None;
         }
         let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
-        Some(HessenbergVectors { q: Basis::Complex(q), h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
+        Some(HessenbergVectors { form: Form::Complex { q, h }, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
     }
 
     /// Every eigenvalue of `A` (complex Hessenberg QR, [`super::hessenberg_eigenvalues`]);
     /// `None` when more than `max_iterations` QR steps are needed.
-    pub fn eigenvalues(&self, max_iterations: usize) -> Option<Vec<Complex<f64>>> {
-        super::hessenberg_eigenvalues(&mut self.h.clone(), max_iterations)
+    pub fn eigenvalues(&self, max_iterations: usize) -> Option<Vec<C>> {
+        let mut h = match &self.form {
+            Form::Complex { h, .. } => h.clone(),
+            Form::Real { h, scale, .. } => {
+                let n = scale.len();
+                DMatrix::from_fn(n, n, |i, j| C::new(h[i * n + j], 0.0))
+            }
+        };
+        super::hessenberg_eigenvalues(&mut h, max_iterations)
     }
 
     /// The right eigenvector of `A` for `lambda`, normalised as in [`eigenvector`]; `None`
     /// when it does not converge.
-    pub fn right(&self, lambda: Complex<f64>) -> Option<DVector<Complex<f64>>> {
-        let (lu, norm) = self.factor(lambda)?;
-        let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
-        Some(self.original(right, false))
-    }
-
-    /// `D Q y` (or `D⁻¹ Q y` for a vector of `Aᵀ`), at unit norm and with the phase fixed.
-    fn original(&self, y: Vector, transposed: bool) -> Vector {
-        match &self.q {
-            Basis::Complex(q) => fix_phase(q * y),
-            Basis::Real { reflectors, scale } => {
-                let mut x = y;
-                super::hessenberg::apply_reflectors(reflectors, scale.len(), x.as_mut_slice());
-                for (xi, &d) in x.iter_mut().zip(scale) {
-                    *xi *= if transposed { 1.0 / d } else { d };
-                }
-                let norm = x.norm();
-                fix_phase(x / Complex::new(norm, 0.0))
-            }
-        }
-    }
-
-    /// `H − λI` factored, with the tolerance scale `max(norm, |λ|)` (`norm` as in the type's doc).
-    fn factor(&self, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
-        if !lambda.re.is_finite() || !lambda.im.is_finite() {
-            return None;
-        }
-        let norm = self.norm.max(lambda.norm());
-        Some((ShiftedLu::new(&self.h, 1, lambda, f64::EPSILON * norm), norm))
+    pub fn right(&self, lambda: C) -> Option<Vector> {
+        self.vectors(lambda, false).map(|(v, _)| v)
     }
 
     /// The right eigenvector `v` of `A` for `lambda` and the right eigenvector `u` of `Aᵀ` for
@@ -133,13 +126,91 @@ impl HessenbergVectors {
     /// factorisation of `H − λI`, normalised as in [`eigenvector`]. `None` when the right one
     /// does not converge; the left one is `None` alone when only it does not.
     /// (For a real `A`, made by [`super::eigenvalues_and_vectors`].)
-    pub fn pair(&self, lambda: Complex<f64>) -> Option<(Vector, Option<Vector>)> {
-        let (lu, norm) = self.factor(lambda)?;
-        let right = iterate(&lu, norm, |y| residual(&self.h, 1, lambda, y, false), |y| lu.solve(y))?;
-        // Aᵀ = D⁻¹ Q Hᵀ Qᵀ D for a real Q: the left vector of A is D⁻¹ Q times that of H.
-        let left = iterate(&lu, norm, |w| residual(&self.h, 1, lambda, w, true), |w| lu.solve_transposed(w));
-        Some((self.original(right, false), left.map(|w| self.original(w, true))))
+    pub fn pair(&self, lambda: C) -> Option<(Vector, Option<Vector>)> {
+        self.vectors(lambda, true)
     }
+
+    /// The right vector and, with `left`, the vector of `Aᵀ` (`None` without `left`).
+    fn vectors(&self, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
+        if !is_finite(lambda) {
+            return None;
+        }
+        match &self.form {
+            Form::Real { h, scale, .. } => {
+                let n = scale.len();
+                self.vectors_of(n, |i, j| h[i * n + j], lambda, left)
+            }
+            Form::Complex { h, .. } => self.vectors_of(h.nrows(), |i, j| h[(i, j)], lambda, left),
+        }
+    }
+
+    /// [`Self::vectors`] with `H` read through `entry`: `H − λI` factored once, with the
+    /// tolerance scale `max(norm, |λ|)` (`norm` as in the type's doc).
+    fn vectors_of<E: Entry>(&self, n: usize, entry: impl Fn(usize, usize) -> E + Copy, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
+        let norm = self.norm.max(lambda.norm());
+        let lu = ShiftedLu::new(n, 1, entry, lambda, f64::EPSILON * norm);
+        let mut v = vec![C::new(0.0, 0.0); n];
+        if !iterate(&mut v, norm, |y| lu.solve(y), |y| residual(1, entry, lambda, y, false)) {
+            return None;
+        }
+        let right = self.original(&v, false);
+        // Aᵀ = D⁻¹ Q Hᵀ Qᵀ D for a real Q: the left vector of A is D⁻¹ Q times that of H.
+        let left = (left && iterate(&mut v, norm, |w| lu.solve_transposed(w), |w| residual(1, entry, lambda, w, true))).then(|| self.original(&v, true));
+        Some((right, left))
+    }
+
+    /// `D Q y` (or `D⁻¹ Q y` for a vector of `Aᵀ`), at unit norm and with the phase fixed.
+    fn original(&self, y: &[C], transposed: bool) -> Vector {
+        let mut x = match &self.form {
+            Form::Complex { q, .. } => q * DVectorView::from_slice(y, y.len()),
+            Form::Real { reflectors, scale, .. } => {
+                let mut x = DVector::from_column_slice(y);
+                super::hessenberg::apply_reflectors(reflectors, scale.len(), x.as_mut_slice());
+                for (xi, &d) in x.iter_mut().zip(scale) {
+                    *xi *= if transposed { 1.0 / d } else { d };
+                }
+                let norm = C::new(x.norm(), 0.0);
+                for xi in x.iter_mut() {
+                    *xi = *xi / norm;
+                }
+                x
+            }
+        };
+        fix_phase(&mut x);
+        x
+    }
+}
+
+/// An entry of the matrix being iterated on: real (a real `H` or `A`) or complex.
+trait Entry: Copy {
+    /// As a complex number.
+    fn complex(self) -> C;
+    /// `v · self`: for a real entry `(v.re·a, v.im·a)`, which differs from the complex product
+    /// `v · (a + 0i)` at most in the sign of a zero part (`±0` terms do not change the squared
+    /// residual norm they are summed into).
+    fn times(self, v: C) -> C;
+}
+
+impl Entry for f64 {
+    fn complex(self) -> C {
+        C::new(self, 0.0)
+    }
+    fn times(self, v: C) -> C {
+        C::new(v.re * self, v.im * self)
+    }
+}
+
+impl Entry for C {
+    fn complex(self) -> C {
+        self
+    }
+    fn times(self, v: C) -> C {
+        v * self
+    }
+}
+
+fn is_finite(z: C) -> bool {
+    z.re.is_finite() && z.im.is_finite()
 }
 
 /// `max(‖A‖₁, …)` from the column sums, at least the smallest positive f64.
@@ -147,57 +218,43 @@ fn one_norm(column_sums: impl Iterator<Item = f64>) -> f64 {
     column_sums.fold(0.0, f64::max).max(f64::MIN_POSITIVE)
 }
 
-/// `A − λ I` factored, with the norm `max(‖A‖₁, |λ|)` that scales the tolerances.
-fn factor(a: &DMatrix<f64>, lambda: Complex<f64>) -> Option<(ShiftedLu, f64)> {
-    let n = a.nrows();
-    if n == 0 || a.ncols() != n || !lambda.re.is_finite() || !lambda.im.is_finite() {
-        return None;
-    }
-    if a.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())).max(lambda.norm());
-    Some((ShiftedLu::new(&a.map(|x| Complex::new(x, 0.0)), n, lambda, f64::EPSILON * norm), norm))
-}
-
-/// Inverse iteration with `solve` from each start vector until `residual` is small (unit
-/// 2-norm, phase not fixed).
-fn iterate(
-    lu: &ShiftedLu,
-    norm: f64,
-    residual: impl Fn(&DVector<Complex<f64>>) -> f64,
-    solve: impl Fn(&DVector<Complex<f64>>) -> DVector<Complex<f64>>,
-) -> Option<DVector<Complex<f64>>> {
+/// Inverse iteration in `v` with `solve` (in place) from each start vector until `residual` is
+/// small; on success `v` holds the vector at unit 2-norm (phase not fixed).
+fn iterate(v: &mut [C], norm: f64, solve: impl Fn(&mut [C]), residual: impl Fn(&[C]) -> f64) -> bool {
     for start in 0..MAX_STARTS {
-        let mut v = start_vector(lu.n, start);
+        start_vector(v, start);
         for _ in 0..MAX_STEPS {
-            let w = solve(&v);
-            let w_norm = w.norm();
+            solve(v);
+            let w_norm = DVectorView::from_slice(v, v.len()).norm();
             if !w_norm.is_finite() || w_norm == 0.0 {
                 break;
             }
-            v = w / Complex::new(w_norm, 0.0);
-            if residual(&v) <= RESIDUAL_TOL * norm {
-                return Some(v);
+            let w_norm = C::new(w_norm, 0.0);
+            for z in v.iter_mut() {
+                *z = *z / w_norm;
+            }
+            if residual(v) <= RESIDUAL_TOL * norm {
+                return true;
             }
         }
     }
-    None
+    false
 }
 
-/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for an `A` with `lower` nonzero subdiagonals.
-fn residual(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, v: &DVector<Complex<f64>>, transposed: bool) -> f64 {
-    let n = a.nrows();
+/// `‖A v − λ v‖₂` (or `‖Aᵀ v − λ v‖₂`) for an `A` (read through `entry`) with `lower` nonzero
+/// subdiagonals.
+fn residual<E: Entry>(lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, v: &[C], transposed: bool) -> f64 {
+    let n = v.len();
     (0..n)
         .map(|i| {
             let mut sum = -lambda * v[i];
             if transposed {
-                for j in 0..n.min(i + lower + 1) {
-                    sum += v[j] * a[(j, i)];
+                for (j, &vj) in v.iter().enumerate().take(n.min(i + lower + 1)) {
+                    sum += entry(j, i).times(vj);
                 }
             } else {
-                for j in i.saturating_sub(lower)..n {
-                    sum += v[j] * a[(i, j)];
+                for (j, &vj) in v.iter().enumerate().skip(i.saturating_sub(lower)) {
+                    sum += entry(i, j).times(vj);
                 }
             }
             sum.norm_sqr()
@@ -207,19 +264,21 @@ fn residual(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, v: &D
 }
 
 /// Deterministic, mutually independent start vectors.
-fn start_vector(n: usize, start: usize) -> DVector<Complex<f64>> {
-    DVector::from_fn(n, |i, _| match start {
-        0 => Complex::new(1.0, 0.0),
-        1 => Complex::new(if i % 2 == 0 { 1.0 } else { -1.0 }, 0.5),
-        _ => Complex::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7).sin()),
-    })
+fn start_vector(v: &mut [C], start: usize) {
+    for (i, z) in v.iter_mut().enumerate() {
+        *z = match start {
+            0 => C::new(1.0, 0.0),
+            1 => C::new(if i % 2 == 0 { 1.0 } else { -1.0 }, 0.5),
+            _ => C::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7).sin()),
+        };
+    }
 }
 
 /// Scales `v` so that its largest-modulus component is real and positive.
 /// The largest component is found by `|z|²` (no `hypot` per component: `v` has unit norm,
 /// so `|z|² ≤ 1` cannot overflow, and the largest `|z|² ≥ 1/n` is far from underflow).
-fn fix_phase(v: DVector<Complex<f64>>) -> DVector<Complex<f64>> {
-    let (mut big, mut big_sqr) = (Complex::new(0.0, 0.0), 0.0);
+fn fix_phase(v: &mut Vector) {
+    let (mut big, mut big_sqr) = (C::new(0.0, 0.0), 0.0);
     for z in v.iter() {
         let sqr = z.norm_sqr();
         if sqr > big_sqr {
@@ -227,94 +286,99 @@ fn fix_phase(v: DVector<Complex<f64>>) -> DVector<Complex<f64>> {
         }
     }
     let phase = big.conj() / big.norm();
-    v * phase
+    for z in v.iter_mut() {
+        *z = *z * phase;
+    }
 }
 
-/// LU factors of `A − λ I` with row pivoting (row-major, unit lower triangle implied).
+/// LU factors of `A − λ I` with row pivoting, LAPACK `getf2` style: step `k` swaps rows `k` and
+/// `pivot[k]` in columns `k..` only and stores its multipliers below the diagonal in column `k`
+/// (row-major, unit lower triangle implied); the solves replay the steps in order.
 struct ShiftedLu {
     n: usize,
-    lu: Vec<Complex<f64>>,
-    perm: Vec<usize>,
+    lower: usize,
+    lu: Vec<C>,
+    pivot: Vec<usize>,
 }
 
 impl ShiftedLu {
-    /// Factors `A − λI` for an `A` with `lower` nonzero subdiagonals (1: Hessenberg, `O(n²)`;
-    /// `n`: dense). Partial pivoting keeps the band: only rows `k..=k + lower` can hold a
-    /// nonzero in column `k` at step `k`.
-    fn new(a: &DMatrix<Complex<f64>>, lower: usize, lambda: Complex<f64>, tiny_pivot: f64) -> Self {
-        let n = a.nrows();
-        // nalgebra is column-major: the transpose's storage is the row-major buffer.
-        let mut lu: Vec<Complex<f64>> = a.transpose().as_slice().to_vec();
+    /// Factors `A − λI` for an `A` (read through `entry`) with `lower` nonzero subdiagonals
+    /// (1: Hessenberg, `O(n²)`; `n`: dense). Partial pivoting keeps the band: only rows
+    /// `k..=k + lower` can hold a nonzero in column `k` at step `k`.
+    fn new<E: Entry>(n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
+        // Row by row (no separate zero fill): zeros left of the band, `A − λI` from it on.
+        let mut lu = Vec::with_capacity(n * n);
         for i in 0..n {
+            let band = i.saturating_sub(lower);
+            lu.extend((0..n).map(|j| if j < band { C::new(0.0, 0.0) } else { entry(i, j).complex() }));
             lu[i * n + i] -= lambda;
         }
-        let mut perm: Vec<usize> = (0..n).collect();
+        let mut pivot = Vec::with_capacity(n);
         for k in 0..n {
             let rows = k..n.min(k + lower + 1);
             let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
             if pivot_row != k {
-                for j in 0..n {
+                for j in k..n {
                     lu.swap(k * n + j, pivot_row * n + j);
                 }
-                perm.swap(k, pivot_row);
             }
+            pivot.push(pivot_row);
             if lu[k * n + k].l1_norm() < tiny_pivot {
-                lu[k * n + k] = Complex::new(tiny_pivot, 0.0);
+                lu[k * n + k] = C::new(tiny_pivot, 0.0);
             }
             let pivot = lu[k * n + k];
             for i in rows.skip(1) {
                 let l = lu[i * n + k] / pivot;
                 lu[i * n + k] = l;
-                for j in k + 1..n {
-                    let u = lu[k * n + j];
-                    lu[i * n + j] -= l * u;
+                let (upper, lower_rows) = lu.split_at_mut(i * n);
+                for (x, &u) in lower_rows[k + 1..n].iter_mut().zip(&upper[k * n + k + 1..(k + 1) * n]) {
+                    *x -= l * u;
                 }
             }
         }
-        ShiftedLu { n, lu, perm }
+        ShiftedLu { n, lower, lu, pivot }
     }
 
-    fn solve(&self, b: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+    /// Solves `(A − λI) x = b` in place (`x = b` on entry).
+    fn solve(&self, x: &mut [C]) {
         let n = self.n;
-        let mut x: Vec<Complex<f64>> = self.perm.iter().map(|&p| b[p]).collect();
-        for i in 0..n {
-            for j in 0..i {
-                let l = self.lu[i * n + j];
-                x[i] = x[i] - l * x[j];
+        for k in 0..n {
+            x.swap(k, self.pivot[k]);
+            let xk = x[k];
+            for i in k + 1..n.min(k + self.lower + 1) {
+                x[i] = x[i] - self.lu[i * n + k] * xk;
             }
         }
         for i in (0..n).rev() {
-            for j in i + 1..n {
-                let u = self.lu[i * n + j];
-                x[i] = x[i] - u * x[j];
+            let row = &self.lu[i * n..(i + 1) * n];
+            let mut xi = x[i];
+            for (&u, &xj) in row[i + 1..].iter().zip(&x[i + 1..]) {
+                xi = xi - u * xj;
             }
-            x[i] /= self.lu[i * n + i];
+            xi /= row[i];
+            x[i] = xi;
         }
-        DVector::from_vec(x)
     }
 
-    /// Solves `(A − λI)ᵀ x = b` with the same factors: `P(A − λI) = LU`, so
-    /// `(A − λI)ᵀ = Uᵀ Lᵀ P` (forward with `Uᵀ`, back with `Lᵀ`, then undo the permutation).
-    fn solve_transposed(&self, b: &DVector<Complex<f64>>) -> DVector<Complex<f64>> {
+    /// Solves `(A − λI)ᵀ x = b` in place with the same factors: `P(A − λI) = LU`, so
+    /// `(A − λI)ᵀ = Uᵀ Lᵀ P` (forward with `Uᵀ`, back with `Lᵀ` undoing the swaps).
+    fn solve_transposed(&self, y: &mut [C]) {
         let n = self.n;
-        let mut y: Vec<Complex<f64>> = b.iter().copied().collect();
         for i in 0..n {
+            let mut yi = y[i];
             for j in 0..i {
-                let u = self.lu[j * n + i];
-                y[i] = y[i] - u * y[j];
+                yi = yi - self.lu[j * n + i] * y[j];
             }
-            y[i] /= self.lu[i * n + i];
+            yi /= self.lu[i * n + i];
+            y[i] = yi;
         }
-        for i in (0..n).rev() {
-            for j in i + 1..n {
-                let l = self.lu[j * n + i];
-                y[i] = y[i] - l * y[j];
+        for k in (0..n).rev() {
+            let mut yk = y[k];
+            for i in k + 1..n.min(k + self.lower + 1) {
+                yk = yk - self.lu[i * n + k] * y[i];
             }
+            y[k] = yk;
+            y.swap(k, self.pivot[k]);
         }
-        let mut x = vec![Complex::new(0.0, 0.0); n];
-        for (k, &p) in self.perm.iter().enumerate() {
-            x[p] = y[k];
-        }
-        DVector::from_vec(x)
     }
 }

@@ -25,6 +25,7 @@ mod balance;
 mod complex_qr;
 mod francis;
 mod hessenberg;
+mod lu;
 mod vector;
 
 use nalgebra::{Complex, DMatrix};

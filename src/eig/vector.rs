@@ -6,6 +6,7 @@
 //! steps from up to three start vectors, each accepted by its residual. The iteration works in
 //! one `n`-vector buffer per eigenvector and reads the matrix in place (no copy, no transpose).
 
+use super::lu::{Entry, ShiftedLu};
 use nalgebra::{Complex, DMatrix, DVector, DVectorView};
 
 /// Complex f64.
@@ -181,34 +182,6 @@ impl HessenbergVectors {
     }
 }
 
-/// An entry of the matrix being iterated on: real (a real `H` or `A`) or complex.
-trait Entry: Copy {
-    /// As a complex number.
-    fn complex(self) -> C;
-    /// `v · self`: for a real entry `(v.re·a, v.im·a)`, which differs from the complex product
-    /// `v · (a + 0i)` at most in the sign of a zero part (`±0` terms do not change the squared
-    /// residual norm they are summed into).
-    fn times(self, v: C) -> C;
-}
-
-impl Entry for f64 {
-    fn complex(self) -> C {
-        C::new(self, 0.0)
-    }
-    fn times(self, v: C) -> C {
-        C::new(v.re * self, v.im * self)
-    }
-}
-
-impl Entry for C {
-    fn complex(self) -> C {
-        self
-    }
-    fn times(self, v: C) -> C {
-        v * self
-    }
-}
-
 fn is_finite(z: C) -> bool {
     z.re.is_finite() && z.im.is_finite()
 }
@@ -288,97 +261,5 @@ fn fix_phase(v: &mut Vector) {
     let phase = big.conj() / big.norm();
     for z in v.iter_mut() {
         *z = *z * phase;
-    }
-}
-
-/// LU factors of `A − λ I` with row pivoting, LAPACK `getf2` style: step `k` swaps rows `k` and
-/// `pivot[k]` in columns `k..` only and stores its multipliers below the diagonal in column `k`
-/// (row-major, unit lower triangle implied); the solves replay the steps in order.
-struct ShiftedLu {
-    n: usize,
-    lower: usize,
-    lu: Vec<C>,
-    pivot: Vec<usize>,
-}
-
-impl ShiftedLu {
-    /// Factors `A − λI` for an `A` (read through `entry`) with `lower` nonzero subdiagonals
-    /// (1: Hessenberg, `O(n²)`; `n`: dense). Partial pivoting keeps the band: only rows
-    /// `k..=k + lower` can hold a nonzero in column `k` at step `k`.
-    fn new<E: Entry>(n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
-        // Row by row (no separate zero fill): zeros left of the band, `A − λI` from it on.
-        let mut lu = Vec::with_capacity(n * n);
-        for i in 0..n {
-            let band = i.saturating_sub(lower);
-            lu.extend((0..n).map(|j| if j < band { C::new(0.0, 0.0) } else { entry(i, j).complex() }));
-            lu[i * n + i] -= lambda;
-        }
-        let mut pivot = Vec::with_capacity(n);
-        for k in 0..n {
-            let rows = k..n.min(k + lower + 1);
-            let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
-            if pivot_row != k {
-                for j in k..n {
-                    lu.swap(k * n + j, pivot_row * n + j);
-                }
-            }
-            pivot.push(pivot_row);
-            if lu[k * n + k].l1_norm() < tiny_pivot {
-                lu[k * n + k] = C::new(tiny_pivot, 0.0);
-            }
-            let pivot = lu[k * n + k];
-            for i in rows.skip(1) {
-                let l = lu[i * n + k] / pivot;
-                lu[i * n + k] = l;
-                let (upper, lower_rows) = lu.split_at_mut(i * n);
-                for (x, &u) in lower_rows[k + 1..n].iter_mut().zip(&upper[k * n + k + 1..(k + 1) * n]) {
-                    *x -= l * u;
-                }
-            }
-        }
-        ShiftedLu { n, lower, lu, pivot }
-    }
-
-    /// Solves `(A − λI) x = b` in place (`x = b` on entry).
-    fn solve(&self, x: &mut [C]) {
-        let n = self.n;
-        for k in 0..n {
-            x.swap(k, self.pivot[k]);
-            let xk = x[k];
-            for i in k + 1..n.min(k + self.lower + 1) {
-                x[i] = x[i] - self.lu[i * n + k] * xk;
-            }
-        }
-        for i in (0..n).rev() {
-            let row = &self.lu[i * n..(i + 1) * n];
-            let mut xi = x[i];
-            for (&u, &xj) in row[i + 1..].iter().zip(&x[i + 1..]) {
-                xi = xi - u * xj;
-            }
-            xi /= row[i];
-            x[i] = xi;
-        }
-    }
-
-    /// Solves `(A − λI)ᵀ x = b` in place with the same factors: `P(A − λI) = LU`, so
-    /// `(A − λI)ᵀ = Uᵀ Lᵀ P` (forward with `Uᵀ`, back with `Lᵀ` undoing the swaps).
-    fn solve_transposed(&self, y: &mut [C]) {
-        let n = self.n;
-        for i in 0..n {
-            let mut yi = y[i];
-            for j in 0..i {
-                yi = yi - self.lu[j * n + i] * y[j];
-            }
-            yi /= self.lu[i * n + i];
-            y[i] = yi;
-        }
-        for k in (0..n).rev() {
-            let mut yk = y[k];
-            for i in k + 1..n.min(k + self.lower + 1) {
-                yk = yk - self.lu[i * n + k] * y[i];
-            }
-            y[k] = yk;
-            y.swap(k, self.pivot[k]);
-        }
     }
 }

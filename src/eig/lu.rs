@@ -1,0 +1,172 @@
+//! `A − λI` factored once for complex inverse iteration ([`super::vector`]): partial pivoting
+//! within `A`'s band (one subdiagonal for a Hessenberg `H`, `O(n²)`), a floor on tiny pivots,
+//! and in-place solves with `A − λI` and its transpose.
+
+use nalgebra::Complex;
+
+/// Complex f64.
+type C = Complex<f64>;
+
+/// An entry of the matrix being iterated on: real (a real `H` or `A`) or complex.
+pub(super) trait Entry: Copy {
+    /// As a complex number.
+    fn complex(self) -> C;
+    /// `v · self`: for a real entry `(v.re·a, v.im·a)`, which differs from the complex product
+    /// `v · (a + 0i)` at most in the sign of a zero part (`±0` terms do not change the squared
+    /// residual norm they are summed into).
+    fn times(self, v: C) -> C;
+}
+
+impl Entry for f64 {
+    fn complex(self) -> C {
+        C::new(self, 0.0)
+    }
+    fn times(self, v: C) -> C {
+        C::new(v.re * self, v.im * self)
+    }
+}
+
+impl Entry for C {
+    fn complex(self) -> C {
+        self
+    }
+    fn times(self, v: C) -> C {
+        v * self
+    }
+}
+
+/// LU factors of `A − λ I` with row pivoting, LAPACK `getf2` style: step `k` swaps rows `k` and
+/// `pivot[k]` in columns `k..` only and stores its multipliers below the diagonal in column `k`
+/// (row-major, unit lower triangle implied); the solves replay the steps in order.
+pub(super) struct ShiftedLu {
+    n: usize,
+    lower: usize,
+    lu: Vec<C>,
+    pivot: Vec<usize>,
+}
+
+impl ShiftedLu {
+    /// Factors `A − λI` for an `A` (read through `entry`) with `lower` nonzero subdiagonals
+    /// (1: Hessenberg, `O(n²)`; `n`: dense). Partial pivoting keeps the band: only rows
+    /// `k..=k + lower` can hold a nonzero in column `k` at step `k`.
+    pub(super) fn new<E: Entry>(n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
+        // Row by row (no separate zero fill): zeros left of the band, `A − λI` from it on.
+        let mut lu = Vec::with_capacity(n * n);
+        for i in 0..n {
+            let band = i.saturating_sub(lower);
+            lu.extend((0..n).map(|j| if j < band { C::new(0.0, 0.0) } else { entry(i, j).complex() }));
+            lu[i * n + i] -= lambda;
+        }
+        let mut pivot = Vec::with_capacity(n);
+        for k in 0..n {
+            let rows = k..n.min(k + lower + 1);
+            let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
+            if pivot_row != k {
+                for j in k..n {
+                    lu.swap(k * n + j, pivot_row * n + j);
+                }
+            }
+            pivot.push(pivot_row);
+            if lu[k * n + k].l1_norm() < tiny_pivot {
+                lu[k * n + k] = C::new(tiny_pivot, 0.0);
+            }
+            let pivot = lu[k * n + k];
+            for i in rows.skip(1) {
+                let l = lu[i * n + k] / pivot;
+                lu[i * n + k] = l;
+                let (upper, lower_rows) = lu.split_at_mut(i * n);
+                for (x, &u) in lower_rows[k + 1..n].iter_mut().zip(&upper[k * n + k + 1..(k + 1) * n]) {
+                    *x -= l * u;
+                }
+            }
+        }
+        ShiftedLu { n, lower, lu, pivot }
+    }
+
+    /// Solves `(A − λI) x = b` in place (`x = b` on entry).
+    pub(super) fn solve(&self, x: &mut [C]) {
+        let n = self.n;
+        for k in 0..n {
+            x.swap(k, self.pivot[k]);
+            let xk = x[k];
+            for i in k + 1..n.min(k + self.lower + 1) {
+                x[i] = x[i] - self.lu[i * n + k] * xk;
+            }
+        }
+        for i in (0..n).rev() {
+            let row = &self.lu[i * n..(i + 1) * n];
+            let mut xi = x[i];
+            for (&u, &xj) in row[i + 1..].iter().zip(&x[i + 1..]) {
+                xi = xi - u * xj;
+            }
+            xi /= row[i];
+            x[i] = xi;
+        }
+    }
+
+    /// Solves `(A − λI)ᵀ x = b` in place with the same factors: `P(A − λI) = LU`, so
+    /// `(A − λI)ᵀ = Uᵀ Lᵀ P` (forward with `Uᵀ`, back with `Lᵀ` undoing the swaps).
+    pub(super) fn solve_transposed(&self, y: &mut [C]) {
+        let n = self.n;
+        for i in 0..n {
+            let mut yi = y[i];
+            for j in 0..i {
+                yi = yi - self.lu[j * n + i] * y[j];
+            }
+            yi /= self.lu[i * n + i];
+            y[i] = yi;
+        }
+        for k in (0..n).rev() {
+            let mut yk = y[k];
+            for i in k + 1..n.min(k + self.lower + 1) {
+                yk = yk - self.lu[i * n + k] * y[i];
+            }
+            y[k] = yk;
+            y.swap(k, self.pivot[k]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// `‖(A − λI) x − b‖` (or with `(A − λI)ᵀ`) for the row-major real `a`.
+    fn misfit(a: &[f64], n: usize, lambda: C, x: &[C], b: &[C], transposed: bool) -> f64 {
+        (0..n)
+            .map(|i| {
+                let ax: C = (0..n).map(|j| x[j] * if transposed { a[j * n + i] } else { a[i * n + j] }).sum();
+                (ax - lambda * x[i] - b[i]).norm_sqr()
+            })
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    #[test]
+    fn both_solves_invert_the_shifted_matrix_dense_and_hessenberg() {
+        // Pivoting swaps rows at most steps (random entries, λ inside the spectrum's range), so
+        // the replayed swaps and multipliers of both solves are exercised in both band modes.
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for n in [1, 2, 5, 9] {
+            for lower in [1, n] {
+                let a: Vec<f64> = (0..n * n).map(|k| if k / n > k % n + lower { 0.0 } else { rng.gen_range(-1.0..1.0) }).collect();
+                let lambda = C::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
+                let lu = ShiftedLu::new(&a, n, lower, lambda, 1e-300);
+                let b: Vec<C> = (0..n).map(|_| C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))).collect();
+                for transposed in [false, true] {
+                    let mut x = b.clone();
+                    if transposed {
+                        lu.solve_transposed(&mut x);
+                    } else {
+                        lu.solve(&mut x);
+                    }
+                    let size = x.iter().map(|z| z.norm()).fold(1.0, f64::max);
+                    let err = misfit(&a, n, lambda, &x, &b, transposed);
+                    assert!(err <= 1e-12 * size, "n = {n}, lower = {lower}, transposed = {transposed}: misfit {err:e}");
+                }
+            }
+        }
+    }
+}

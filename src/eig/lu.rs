@@ -153,7 +153,7 @@ mod tests {
             for lower in [1, n] {
                 let a: Vec<f64> = (0..n * n).map(|k| if k / n > k % n + lower { 0.0 } else { rng.gen_range(-1.0..1.0) }).collect();
                 let lambda = C::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
-                let lu = ShiftedLu::new(&a, n, lower, lambda, 1e-300);
+                let lu = ShiftedLu::new(n, lower, |i, j| a[i * n + j], lambda, 1e-300);
                 let b: Vec<C> = (0..n).map(|_| C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))).collect();
                 for transposed in [false, true] {
                     let mut x = b.clone();

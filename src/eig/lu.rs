@@ -37,7 +37,10 @@ impl Entry for C {
 
 /// LU factors of `A − λ I` with row pivoting, LAPACK `getf2` style: step `k` swaps rows `k` and
 /// `pivot[k]` in columns `k..` only and stores its multipliers below the diagonal in column `k`
-/// (row-major, unit lower triangle implied); the solves replay the steps in order.
+/// (row-major, unit lower triangle implied); the solves replay the steps in order. Against a
+/// dense substitution with the row-permuted `L` this only skips `L`'s structural zeros: the same
+/// operations in the same order on every other term, so the same results (an exactly zero
+/// component could at most differ in the sign of its zero).
 pub(super) struct ShiftedLu {
     n: usize,
     lower: usize,

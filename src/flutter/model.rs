@@ -95,9 +95,19 @@ impl ModalModel {
     /// `C ∗ F = (1 − Σ A_j) F(q, q̇) + Σ A_j B_j F(y_j, ẏ_j)` applied to the circulatory airload
     /// `F(q, q̇) = U² K_2^c q + U C_1^c q̇`. Returns `None` when `M_s − M_0` is singular.
     pub fn state_matrix(&self, flow: Flow, speed_m_s: f64) -> Option<DMatrix<f64>> {
+        Some(self.state_matrix_with(flow, speed_m_s, &self.inverse_total_mass()?))
+    }
+
+    /// `(M_s − M_0)⁻¹`, which every [`ModalModel::state_matrix`] takes (`None` when singular).
+    pub(crate) fn inverse_total_mass(&self) -> Option<DMatrix<f64>> {
+        self.total_mass().try_inverse()
+    }
+
+    /// [`ModalModel::state_matrix`] with `minv` = [`ModalModel::inverse_total_mass`] given, for
+    /// solvers that form it at many speeds.
+    pub(crate) fn state_matrix_with(&self, flow: Flow, speed_m_s: f64, minv: &DMatrix<f64>) -> DMatrix<f64> {
         let n = self.n_modes();
         let u = speed_m_s;
-        let minv = self.total_mass().try_inverse()?;
         let size = self.state_size(flow);
         let mut a = DMatrix::zeros(size, size);
         a.view_mut((0, n), (n, n)).fill_with_identity();
@@ -122,7 +132,7 @@ impl ModalModel {
                     let coupling = (&self.aero.circulatory_stiffness * (u * u)
                         - &self.aero.circulatory_damping * (lag_rate * bj * u))
                         * (aj * bj);
-                    a.view_mut((n, col), (n, n)).copy_from(&(&minv * coupling));
+                    a.view_mut((n, col), (n, n)).copy_from(&(minv * coupling));
                     for i in 0..n {
                         a[(col + i, i)] = lag_rate;
                         a[(col + i, col + i)] = -lag_rate * bj;
@@ -131,8 +141,8 @@ impl ModalModel {
                 (k, c)
             }
         };
-        a.view_mut((n, 0), (n, n)).copy_from(&(-&minv * stiffness));
-        a.view_mut((n, n), (n, n)).copy_from(&(-&minv * damping));
-        Some(a)
+        a.view_mut((n, 0), (n, n)).copy_from(&(-minv * stiffness));
+        a.view_mut((n, n), (n, n)).copy_from(&(-minv * damping));
+        a
     }
 }

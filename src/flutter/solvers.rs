@@ -6,6 +6,8 @@ use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolve
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
+use std::collections::VecDeque;
+use std::rc::Rc;
 
 /// The state matrix as a polynomial in speed, `A(U) = A₀ + U A₁ + U² A₂` (§F1: every term of
 /// §F2/§F4 carries `U⁰`, `U¹` or `U²`, and `(M_s − M_0)⁻¹` does not depend on `U`), kept as
@@ -21,28 +23,43 @@ impl SpeedDerivative {
         Some(SpeedDerivative { linear: (&a1 - &am1) * 0.5, quadratic: (&a1 + &am1) * 0.5 - a0 })
     }
 
-    fn at(&self, speed_m_s: f64) -> DMatrix<f64> {
-        &self.linear + &self.quadratic * (2.0 * speed_m_s)
+    /// `dA/dU = A₁ + 2U A₂` at `speed_m_s`, column-major.
+    fn at(&self, speed_m_s: f64) -> Vec<f64> {
+        let two_u = 2.0 * speed_m_s;
+        self.linear.as_slice().iter().zip(self.quadratic.as_slice()).map(|(l, q)| l + q * two_u).collect()
     }
 }
 
+/// `uᵀ D v` for a real `D` (column-major, `n × n`) without making `D` complex: `(uᵀ D) v`,
+/// summed in the order of the dense complex product.
+fn bilinear(d: &[f64], u: &[C64], v: &[C64]) -> C64 {
+    d.chunks_exact(u.len()).zip(v).fold(C64::new(0.0, 0.0), |num, (column, vj)| {
+        let row = column.iter().zip(u).fold(C64::new(0.0, 0.0), |r, (d, uk)| r + uk * *d);
+        num + row * vj
+    })
+}
+
+/// `uᵀ v` (no conjugate).
+fn product(u: &[C64], v: &[C64]) -> C64 {
+    u.iter().zip(v).fold(C64::new(0.0, 0.0), |sum, (a, b)| sum + a * b)
+}
+
 /// The oscillatory roots (`Im s` above [`ModalModel::oscillatory_threshold_rad_s`]) of the
-/// first-order state matrix at one speed, with their modal shapes and `ds/dU` (§F5:
+/// first-order state matrix `a` at one speed, with their modal shapes and `ds/dU` (§F5:
 /// `ds/dU = uᵀ (dA/dU) v / (uᵀ v)` with `v` the right eigenvector of `A` and `u` the right
 /// eigenvector of `Aᵀ` for the same `s`, the conjugate of the left eigenvector of the real `A`).
-fn roots_with_slopes(model: &ModalModel, flow: Flow, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
-    let a = model.state_matrix(flow, speed_m_s).ok_or(FlutterError::SingularMass)?;
-    let da = complexify(&derivative.at(speed_m_s));
+fn roots_with_slopes(model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
     let n = model.n_modes();
     let tol = model.oscillatory_threshold_rad_s();
-    let mut roots = Vec::new();
-    let (values, vectors) = real_eigen_with_vectors(&a)?;
+    let (values, vectors) = real_eigen_with_vectors(a)?;
+    let da = derivative.at(speed_m_s);
+    let mut roots = Vec::with_capacity(values.len() / 2);
     for s in values.into_iter().filter(|s| s.im > tol) {
         let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
         let slope = u.and_then(|u| {
-            let (num, den) = (u.transpose() * &da * &v, u.transpose() * &v);
-            let slope = num[(0, 0)] / den[(0, 0)];
-            (den[(0, 0)].norm() > 1e-8 && slope.re.is_finite() && slope.im.is_finite()).then_some(slope)
+            let (num, den) = (bilinear(&da, u.as_slice(), v.as_slice()), product(u.as_slice(), v.as_slice()));
+            let slope = num / den;
+            (den.norm() > 1e-8 && slope.re.is_finite() && slope.im.is_finite()).then_some(slope)
         });
         roots.push(Root { s, shape: v.rows(0, n).into_owned(), slope });
     }
@@ -55,32 +72,46 @@ pub fn state_eigenvalues(model: &ModalModel, flow: Flow, speed_m_s: f64) -> Resu
     real_eigenvalues(&a)
 }
 
+/// Speeds whose roots a [`StateSpace`] keeps: the continuation solves the end of a rejected
+/// step again once the shorter step is accepted, and the hump search and the extremes ask
+/// again at a speed just solved ([`super::core`]).
+const CACHED_SPEEDS: usize = 4;
+
 /// The p method on the state matrix (§F2, §F4): exact damping at every speed.
 pub struct StateSpace<'a> {
     /// The model.
     pub model: &'a ModalModel,
     /// SQU companion or unsteady lag-state form.
     pub flow: Flow,
-    derivative: Option<SpeedDerivative>,
-    cache: RefCell<Option<(f64, Vec<Root>)>>,
+    /// `(M_s − M_0)⁻¹` and `dA/dU` (`None` for a singular `M_s − M_0`).
+    parts: Option<(DMatrix<f64>, SpeedDerivative)>,
+    /// The roots of the last [`CACHED_SPEEDS`] speeds solved, oldest first.
+    cache: RefCell<VecDeque<(f64, Rc<[Root]>)>>,
 }
 
 impl<'a> StateSpace<'a> {
     /// A state-space solver for one model and flow.
     pub fn new(model: &'a ModalModel, flow: Flow) -> Self {
-        StateSpace { model, flow, derivative: SpeedDerivative::new(model, flow), cache: RefCell::new(None) }
+        let parts = model.inverse_total_mass().zip(SpeedDerivative::new(model, flow));
+        StateSpace { model, flow, parts, cache: RefCell::new(VecDeque::with_capacity(CACHED_SPEEDS)) }
     }
 }
 
 impl StateSpace<'_> {
-    /// Oscillatory roots (`Im s > 0`) at a speed, cached for repeated calls at that speed.
-    fn oscillatory_roots(&self, speed_m_s: f64) -> Result<Vec<Root>, FlutterError> {
-        let mut cache = self.cache.borrow_mut();
-        if cache.as_ref().is_none_or(|(u, _)| *u != speed_m_s) {
-            let derivative = self.derivative.as_ref().ok_or(FlutterError::SingularMass)?;
-            *cache = Some((speed_m_s, roots_with_slopes(self.model, self.flow, speed_m_s, derivative)?));
+    /// Oscillatory roots (`Im s > 0`) at a speed, kept for repeated calls at that speed.
+    fn oscillatory_roots(&self, speed_m_s: f64) -> Result<Rc<[Root]>, FlutterError> {
+        if let Some((_, roots)) = self.cache.borrow().iter().find(|(u, _)| *u == speed_m_s) {
+            return Ok(roots.clone());
         }
-        Ok(cache.as_ref().ok_or(FlutterError::SingularMass)?.1.clone())
+        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
+        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        let roots: Rc<[Root]> = roots_with_slopes(self.model, &a, speed_m_s, derivative)?.into();
+        let mut cache = self.cache.borrow_mut();
+        if cache.len() == CACHED_SPEEDS {
+            cache.pop_front();
+        }
+        cache.push_back((speed_m_s, roots.clone()));
+        Ok(roots)
     }
 }
 

@@ -6,7 +6,7 @@
 mod common;
 use barchain::aero::StripTheory;
 use barchain::case::Case;
-use barchain::flutter::{analyse, max_oscillatory_real, Method, Stability};
+use barchain::flutter::{analyse, max_oscillatory_real, CrossingKind, Method, Stability};
 use barchain::WingModel;
 use common::{case, speeds};
 use rand::{Rng, SeedableRng};
@@ -115,6 +115,49 @@ fn a_p_k_hump_between_2_m_s_samples_is_found() {
         let f = analyse(&wing.model, Method::Pk, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
         assert_eq!(f.mode, "1T");
         assert!((f.speed_m_s - 58.93).abs() < 0.01, "step {step}: {}", f.speed_m_s);
+    }
+}
+
+/// The zero of `f` between `lo` and `hi` (opposite signs, negative vs not) by bisection to
+/// `1e-10` m/s.
+fn bisect(f: impl Fn(f64) -> f64, (mut lo, mut hi): (f64, f64)) -> f64 {
+    let below = f(lo) < 0.0;
+    assert_ne!(below, f(hi) < 0.0, "bracket [{lo}, {hi}]");
+    while hi - lo > 1e-10 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) < 0.0) == below {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn every_crossing_of_a_narrow_hump_is_where_a_fine_bisection_puts_it_to_the_tolerance() {
+    // The located crossings against a bisection of the tracking-free envelope (the largest real
+    // part of every oscillatory root, no tracking, no slopes) on ±0.5 m/s around each: the
+    // Pazy 1T humps of the two tests above (3.1 m/s wide, SQU; lag states), each the only
+    // unstable root between its onset and offset, at steps wider than the hump.
+    let tolerance = barchain::flutter::core::StabilityParams::default().crossing_tolerance_m_s;
+    let designs: [(&[&str], Method); 2] = [
+        (&["structure.GJ=4.6531566238403315", "structure.EI=5.362594473361969", "structure.point_mass.0.mass=0.06594097898006439"], Method::SquP),
+        (&["structure.GJ=5.27", "structure.point_mass.0.mass=0.05075"], Method::LagStateP),
+    ];
+    for (overrides, method) in designs {
+        let wing = pazy_design(overrides);
+        let envelope = |u: f64| max_oscillatory_real(&wing.model, method.flow(), &[u]).unwrap()[0];
+        for step in [5.0, 10.0] {
+            let s = analyse(&wing.model, method, &speeds(1.0, 150.0, step)).unwrap();
+            let hump: Vec<_> = s.crossings.iter().take(2).collect();
+            assert_eq!(hump.iter().map(|c| (c.mode.as_str(), c.kind)).collect::<Vec<_>>(), [("1T", CrossingKind::Onset), ("1T", CrossingKind::Offset)]);
+            for c in hump {
+                let want = bisect(envelope, (c.speed_m_s - 0.5, c.speed_m_s + 0.5));
+                println!("{method:?} step {step}: {:?} {} vs bisection {want} ({:+.1e})", c.kind, c.speed_m_s, c.speed_m_s - want);
+                assert!((c.speed_m_s - want).abs() <= tolerance + 1e-10, "{method:?} step {step}: {:?} at {} vs {want}", c.kind, c.speed_m_s);
+            }
+        }
     }
 }
 

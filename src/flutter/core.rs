@@ -25,8 +25,11 @@
 //! `e = max |g(c) − g(a) − h g'(a)|, |g(a) − g(c) + h g'(c)|` (which controls `h² g''`). The
 //! interval is *safe* when `max p + e < 0`; otherwise the branch is sampled again at the
 //! model's maximum (or the midpoint) and both halves are examined, down to the floor. A sign
-//! change of `Re s` between samples is then located by the Illinois iteration on the branch.
+//! change of `Re s` between samples is then located on the branch by a safeguarded Newton
+//! iteration on `Re s` and `Re ds/dU` from the zero of the same Hermite model, kept in a bracket
+//! that shrinks to the tolerance (`track::locate_zero`).
 
+use super::hermite::Hermite;
 use super::track::{refine_crossing, BranchSolver, Extremes, Root};
 
 /// Separation floor of a root, as a fraction of `|s|` (so that a repeated root does not force
@@ -268,31 +271,11 @@ fn hump_probe(ra: &Root, rc: &Root, h: f64) -> Option<f64> {
         _ => (gc - ga, gc - ga),
     };
     let error = (gc - ga - ma).abs().max((ga - gc + mc).abs());
-    let hermite = |t: f64| {
-        let (t2, t3) = (t * t, t * t * t);
-        (2.0 * t3 - 3.0 * t2 + 1.0) * ga + (t3 - 2.0 * t2 + t) * ma + (3.0 * t2 - 2.0 * t3) * gc + (t3 - t2) * mc
-    };
-    // p'(t) = q2 t² + q1 t + q0
-    let q2 = 6.0 * ga + 3.0 * ma - 6.0 * gc + 3.0 * mc;
-    let q1 = -6.0 * ga - 4.0 * ma + 6.0 * gc - 2.0 * mc;
-    let q0 = ma;
-    let interior = stationary_points(q2, q1, q0).into_iter().flatten().filter(|t| *t > 0.0 && *t < 1.0);
-    let (t_max, p_max) = interior.map(|t| (t, hermite(t))).fold((f64::NAN, ga.max(gc)), |best, cand| if cand.1 > best.1 { cand } else { best });
+    let model = Hermite { g0: ga, m0: ma, g1: gc, m1: mc };
+    let interior = model.stationary_points().into_iter().flatten().filter(|t| *t > 0.0 && *t < 1.0);
+    let (t_max, p_max) = interior.map(|t| (t, model.at(t))).fold((f64::NAN, ga.max(gc)), |best, cand| if cand.1 > best.1 { cand } else { best });
     if p_max + error < 0.0 {
         return None;
     }
     Some(if t_max.is_finite() { t_max.clamp(0.1, 0.9) } else { 0.5 })
-}
-
-/// Real roots of `q2 t² + q1 t + q0`.
-fn stationary_points(q2: f64, q1: f64, q0: f64) -> [Option<f64>; 2] {
-    if q2.abs() <= 1e-14 * (q1.abs() + q0.abs()) {
-        return [(q1 != 0.0).then(|| -q0 / q1), None];
-    }
-    let disc = q1 * q1 - 4.0 * q2 * q0;
-    if disc < 0.0 {
-        return [None, None];
-    }
-    let root = disc.sqrt();
-    [Some((-q1 + root) / (2.0 * q2)), Some((-q1 - root) / (2.0 * q2))]
 }

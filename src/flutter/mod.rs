@@ -4,6 +4,7 @@
 mod analysis;
 pub mod core;
 pub(crate) mod eigen;
+mod hermite;
 mod model;
 mod solvers;
 mod track;

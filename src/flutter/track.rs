@@ -1,9 +1,10 @@
 //! Mode tracking over speed (§F5): each structural mode is followed as a branch of roots `s(U)`,
 //! candidate roots are paired with branches by the modal assurance criterion, and a zero of a
-//! branch's damping between two speeds is located by an Illinois (safeguarded regula falsi)
-//! iteration.
+//! branch's damping between two speeds is located by a safeguarded Newton iteration on the
+//! damping and its speed derivative, kept in a bracket ([`locate_zero`]).
 
 use super::eigen::{mac, C64};
+use super::hermite::Hermite;
 use super::FlutterError;
 use nalgebra::DVector;
 
@@ -142,47 +143,87 @@ pub(crate) fn best_match_nearest<E>(
 /// Iteration cap of the crossing refinement.
 const MAX_REFINE: usize = 200;
 
-/// One end of a bracket: the abscissa, the function value there and what produced it.
+/// One end of a bracket: the abscissa, the function value and slope there and what produced it.
 #[derive(Clone, Debug)]
 pub(crate) struct BracketEnd<T> {
     /// Abscissa (a speed, m/s).
     pub x: f64,
     /// Function value (a real part, 1/s).
     pub value: f64,
+    /// Its derivative in `x`, where known (`Re ds/dU`, 1/m).
+    pub slope: Option<f64>,
     /// What the evaluation produced (a root, or nothing).
     pub payload: T,
 }
 
-/// Zero of a function whose sign differs at the bracket's ends (negative vs non-negative), by
-/// the Illinois variant of regula falsi (superlinear, never leaves the bracket), to `tolerance`
-/// in `x`, capped. `eval(x, left)` evaluates at `x` given the current left end's payload (a
-/// branch seed); `None` means "undefined here" (a lost branch) and shrinks the bracket towards
-/// the left. Returns the end with the smaller |value|, or `None` when the ends do not bracket
-/// a sign change.
-pub(crate) fn illinois<T: Clone, E>(
+/// How the next trial abscissa of [`locate_zero`] is chosen.
+#[derive(Clone, Copy)]
+enum Trial {
+    /// The zero of the cubic Hermite model of both ends.
+    Hermite,
+    /// A Newton step from the newest point `(x, value, slope)`, taken when it is at most a
+    /// quarter of the `previous` step (the last Newton step, else the bracket's width before the
+    /// last trial).
+    Newton { x: f64, value: f64, slope: f64, previous: f64 },
+    /// The Illinois step on the bracket.
+    Illinois,
+}
+
+/// Zero of a function whose sign differs at the bracket's ends (negative vs non-negative), to
+/// `tolerance` in `x`: the bracket always holds the sign change and shrinks until it is no wider
+/// than `tolerance`, capped. The first trial is the zero of the cubic Hermite model of both
+/// ends' values and slopes (fourth order). Then a Newton step from the newest point where its
+/// slope is known, the step lands inside the bracket and is at most a quarter of the step before
+/// (Newton is kept only while it converges fast, as in Numerical Recipes' `rtsafe`, so that an
+/// approximate slope such as the quasi-linear solver's falls back); a Newton step shorter than
+/// half the tolerance is carried a quarter tolerance past the predicted zero, so that the next
+/// evaluation closes the bracket. Otherwise the Illinois variant of regula falsi (superlinear,
+/// never leaves the bracket). `eval(x, left)` gives `(value, slope, payload)` at `x` given the
+/// current left end's payload (a branch seed); `None` means "undefined here" (a lost branch) and
+/// shrinks the bracket towards the left. Returns the end with the smaller |value|, or `None`
+/// when the ends do not bracket a sign change.
+pub(crate) fn locate_zero<T: Clone, E>(
     mut lo: BracketEnd<T>,
     mut hi: BracketEnd<T>,
     tolerance: f64,
-    mut eval: impl FnMut(f64, &T) -> Result<Option<(f64, T)>, E>,
+    mut eval: impl FnMut(f64, &T) -> Result<Option<(f64, Option<f64>, T)>, E>,
 ) -> Result<Option<BracketEnd<T>>, E> {
     if (lo.value < 0.0) == (hi.value < 0.0) || !(lo.value.is_finite() && hi.value.is_finite()) {
         return Ok(None);
     }
     let (mut f_lo, mut f_hi) = (lo.value, hi.value);
     let mut side = 0;
+    let mut trial = Trial::Hermite;
     for _ in 0..MAX_REFINE {
-        if (hi.x - lo.x).abs() <= tolerance {
+        let width = (hi.x - lo.x).abs();
+        if width <= tolerance {
             break;
         }
-        let mut c = (lo.x * f_hi - hi.x * f_lo) / (f_hi - f_lo);
-        if !(c > lo.x.min(hi.x) && c < lo.x.max(hi.x)) {
-            c = 0.5 * (lo.x + hi.x);
-        }
-        let Some((value, payload)) = eval(c, &lo.payload)? else {
+        let inside = |c: &f64| *c > lo.x.min(hi.x) && *c < lo.x.max(hi.x);
+        let (newton_from, guess) = match trial {
+            Trial::Hermite => (None, hermite_zero(&lo, &hi)),
+            Trial::Newton { x, value, slope, previous } => {
+                let step = -value / slope;
+                let push = if step.abs() <= 0.5 * tolerance { 0.25 * tolerance * step.signum() } else { 0.0 };
+                (Some(x), (step.abs() <= 0.25 * previous).then_some(x + step + push))
+            }
+            Trial::Illinois => (None, None),
+        };
+        let c = guess.filter(inside).unwrap_or_else(|| {
+            let c = (lo.x * f_hi - hi.x * f_lo) / (f_hi - f_lo);
+            if inside(&c) { c } else { 0.5 * (lo.x + hi.x) }
+        });
+        let Some((value, slope, payload)) = eval(c, &lo.payload)? else {
             hi.x = 0.5 * (lo.x + hi.x);
+            trial = Trial::Illinois;
             continue;
         };
-        let end = BracketEnd { x: c, value, payload };
+        let previous = newton_from.map_or(width, |x| (c - x).abs());
+        trial = match slope {
+            Some(slope) if slope != 0.0 && slope.is_finite() => Trial::Newton { x: c, value, slope, previous },
+            _ => Trial::Illinois,
+        };
+        let end = BracketEnd { x: c, value, slope, payload };
         if (value < 0.0) == (f_lo < 0.0) {
             (lo, f_lo) = (end, value);
             if side == -1 {
@@ -200,18 +241,70 @@ pub(crate) fn illinois<T: Clone, E>(
     Ok(Some(if lo.value.abs() <= hi.value.abs() { lo } else { hi }))
 }
 
+/// The zero of the cubic Hermite model between two bracket ends with known slopes.
+fn hermite_zero<T>(lo: &BracketEnd<T>, hi: &BracketEnd<T>) -> Option<f64> {
+    let h = hi.x - lo.x;
+    let model = Hermite { g0: lo.value, m0: lo.slope? * h, g1: hi.value, m1: hi.slope? * h };
+    Some(lo.x + model.zero()? * h)
+}
+
 /// Locate `Re s(U) = 0` on a branch between `(u_lo, root_lo)` and `(u_hi, root_hi)` (where the
-/// sign of `Re s` differs) to `tolerance_m_s`, following the branch from the bracket's left
-/// end. Returns the speed and the root there, or `None` when the ends do not bracket a zero.
+/// sign of `Re s` differs) to `tolerance_m_s` by [`locate_zero`] on `Re s` and `Re ds/dU`,
+/// following the branch from the bracket's left end. Returns the speed and the root there, or
+/// `None` when the ends do not bracket a zero.
 pub(crate) fn refine_crossing<S: BranchSolver + ?Sized>(
     solver: &S,
     (u_lo, root_lo): (f64, &Root),
     (u_hi, root_hi): (f64, &Root),
     tolerance_m_s: f64,
 ) -> Result<Option<(f64, Root)>, S::Error> {
-    let end = |x: f64, r: &Root| BracketEnd { x, value: r.s.re, payload: r.clone() };
-    let found = illinois(end(u_lo, root_lo), end(u_hi, root_hi), tolerance_m_s, |u, seed| {
-        Ok::<_, S::Error>(solver.follow(u, seed)?.map(|(root, _)| (root.s.re, root)))
+    let end = |x: f64, r: &Root| BracketEnd { x, value: r.s.re, slope: r.slope.map(|d| d.re), payload: r.clone() };
+    let found = locate_zero(end(u_lo, root_lo), end(u_hi, root_hi), tolerance_m_s, |u, seed| {
+        Ok::<_, S::Error>(solver.follow(u, seed)?.map(|(root, _)| (root.s.re, root.slope.map(|d| d.re), root)))
     })?;
     Ok(found.map(|f| (f.x, f.payload)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{locate_zero, BracketEnd};
+
+    /// A hump `g(x) = 2 exp(−((x − 1)/w)²) − 1` with `w = 0.05`, zeros at `1 ± w √ln 2`, and
+    /// its slope scaled by `slope_error` (`None`: no slope).
+    fn hump(x: f64, slope_error: Option<f64>) -> (f64, Option<f64>) {
+        let (w, z) = (0.05, (x - 1.0) / 0.05);
+        let e = (-z * z).exp();
+        (2.0 * e - 1.0, slope_error.map(|k| k * -4.0 * z * e / w))
+    }
+
+    /// The zero found on `[lo, hi]` and the evaluations it took.
+    fn locate(lo: f64, hi: f64, slope_error: Option<f64>) -> (f64, usize) {
+        let end = |x: f64| {
+            let (value, slope) = hump(x, slope_error);
+            BracketEnd { x, value, slope, payload: () }
+        };
+        let mut evaluations = 0;
+        let found = locate_zero(end(lo), end(hi), 1e-7, |x, _| {
+            evaluations += 1;
+            let (value, slope) = hump(x, slope_error);
+            Ok::<_, ()>(Some((value, slope, ())))
+        });
+        (found.unwrap().unwrap().x, evaluations)
+    }
+
+    #[test]
+    fn both_zeros_of_a_narrow_hump_to_the_tolerance_with_exact_wrong_or_no_slopes() {
+        let half_width = 0.05 * std::f64::consts::LN_2.sqrt();
+        for (lo, hi, want) in [(0.9, 1.0, 1.0 - half_width), (1.0, 1.3, 1.0 + half_width), (0.5, 0.99, 1.0 - half_width)] {
+            let (_, without) = locate(lo, hi, None);
+            for slope_error in [None, Some(1.0), Some(1.5), Some(0.6), Some(-1.0)] {
+                let (x, evaluations) = locate(lo, hi, slope_error);
+                println!("[{lo}, {hi}] slopes ×{slope_error:?}: {evaluations} evaluations, {x} ({:+.1e})", x - want);
+                assert!((x - want).abs() <= 1e-7, "[{lo}, {hi}] slopes ×{slope_error:?}: {x} vs {want}");
+                if slope_error == Some(1.0) {
+                    assert!(evaluations < without, "[{lo}, {hi}]: {evaluations} evaluations with exact slopes, {without} without");
+                }
+            }
+        }
+    }
 }

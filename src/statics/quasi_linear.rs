@@ -220,7 +220,8 @@ impl QuasiLinearResult {
 /// A branch solver on the speed-dependent model: at each speed the state-space form of the
 /// method's airload (lag states for p-k and `ss`, §F4; SQU for `p`) on the model of that speed.
 /// Its `ds/dU` holds the model fixed (the model's own change with speed is slow and enters only
-/// the step control and the hump search, never a located crossing).
+/// the step control, the hump search and the choice of trial speeds while a crossing is
+/// located, never where it is: that is a sign change bracketed to the tolerance).
 /// With `method = pk` it is the p-k solver of each speed's model (for the locus only).
 struct QuasiLinearSolver<'q, 'a> {
     ql: &'q QuasiLinear<'a>,

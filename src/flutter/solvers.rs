@@ -72,8 +72,8 @@ pub fn state_eigenvalues(model: &ModalModel, flow: Flow, speed_m_s: f64) -> Resu
     real_eigenvalues(&a)
 }
 
-/// Speeds whose roots a [`StateSpace`] keeps: the continuation solves the end of a rejected
-/// step again once the shorter step is accepted, and the hump search and the extremes ask
+/// Speeds whose roots a [`StateSpace`] keeps: the continuation asks again for the end of a
+/// rejected step after each shorter step it accepts, and the hump search and the extremes ask
 /// again at a speed just solved ([`super::core`]).
 const CACHED_SPEEDS: usize = 4;
 
@@ -85,7 +85,7 @@ pub struct StateSpace<'a> {
     pub flow: Flow,
     /// `(M_s − M_0)⁻¹` and `dA/dU` (`None` for a singular `M_s − M_0`).
     parts: Option<(DMatrix<f64>, SpeedDerivative)>,
-    /// The roots of the last [`CACHED_SPEEDS`] speeds solved, oldest first.
+    /// The roots of the [`CACHED_SPEEDS`] speeds last asked for, least recent first.
     cache: RefCell<VecDeque<(f64, Rc<[Root]>)>>,
 }
 
@@ -100,16 +100,18 @@ impl<'a> StateSpace<'a> {
 impl StateSpace<'_> {
     /// Oscillatory roots (`Im s > 0`) at a speed, kept for repeated calls at that speed.
     fn oscillatory_roots(&self, speed_m_s: f64) -> Result<Rc<[Root]>, FlutterError> {
-        if let Some((_, roots)) = self.cache.borrow().iter().find(|(u, _)| *u == speed_m_s) {
-            return Ok(roots.clone());
-        }
-        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
-        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
-        let roots: Rc<[Root]> = roots_with_slopes(self.model, &a, speed_m_s, derivative)?.into();
         let mut cache = self.cache.borrow_mut();
-        if cache.len() == CACHED_SPEEDS {
-            cache.pop_front();
-        }
+        let roots = match cache.iter().position(|(u, _)| *u == speed_m_s) {
+            Some(i) => cache.remove(i).ok_or(FlutterError::SingularMass)?.1,
+            None => {
+                let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
+                let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+                if cache.len() == CACHED_SPEEDS {
+                    cache.pop_front();
+                }
+                roots_with_slopes(self.model, &a, speed_m_s, derivative)?.into()
+            }
+        };
         cache.push_back((speed_m_s, roots.clone()));
         Ok(roots)
     }

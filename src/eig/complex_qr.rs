@@ -49,43 +49,65 @@ pub fn hessenberg_eigenvalues(h: &mut DMatrix<C64>, max_iterations: usize) -> Op
 /// The eigenvalue of `[[a, b], [c, d]]` nearer `d`.
 fn wilkinson(a: C64, b: C64, c: C64, d: C64) -> C64 {
     let half = (a - d) * 0.5;
-    let root = (half * half + b * c).sqrt();
+    let root = sqrt(half * half + b * c);
     let (p, m) = (d + half + root, d + half - root);
-    if (p - d).norm() <= (m - d).norm() {
+    if (p - d).norm_sqr() <= (m - d).norm_sqr() {
         p
     } else {
         m
     }
 }
 
+/// The principal square root of `z` (`Re ≥ 0`, the sign of `Im z` on the negative real axis, as
+/// `Complex::sqrt`) from one modulus and one real square root, without the polar form's
+/// `atan2` and `sincos`.
+pub fn sqrt(z: C64) -> C64 {
+    if z.re == 0.0 && z.im == 0.0 {
+        return C64::new(0.0, z.im);
+    }
+    let t = (0.5 * (z.norm() + z.re.abs())).sqrt();
+    if z.re >= 0.0 {
+        C64::new(t, z.im / (2.0 * t))
+    } else {
+        C64::new(z.im.abs() / (2.0 * t), t.copysign(z.im))
+    }
+}
+
 /// One explicit shifted QR step `H − σI = QR`, `H ← RQ + σI` on rows and columns `lo..=top`,
-/// by Givens rotations.
+/// by Givens rotations (on the column-major storage: `(i, j)` at `i + j n`).
 fn qr_step(h: &mut DMatrix<C64>, lo: usize, top: usize, shift: C64, rotations: &mut [(C64, C64)]) {
+    let n = h.nrows();
+    let h = h.as_mut_slice();
     for k in lo..=top {
-        h[(k, k)] -= shift;
+        h[k + k * n] -= shift;
     }
     for k in lo..top {
-        let (x, y) = (h[(k, k)], h[(k + 1, k)]);
+        let (x, y) = (h[k + k * n], h[k + 1 + k * n]);
         let r = (x.norm_sqr() + y.norm_sqr()).sqrt();
         let (c, s) = if r == 0.0 { (C64::new(1.0, 0.0), C64::new(0.0, 0.0)) } else { (x / r, y / r) };
         rotations[k] = (c, s);
+        let (cc, sc) = (c.conj(), s.conj());
         // Rows k, k+1 ← [[c̄, s̄], [−s, c]] · rows (zeroes h[k+1][k]).
         for j in k..=top {
-            let (a, b) = (h[(k, j)], h[(k + 1, j)]);
-            h[(k, j)] = c.conj() * a + s.conj() * b;
-            h[(k + 1, j)] = c * b - s * a;
+            let (a, b) = (h[k + j * n], h[k + 1 + j * n]);
+            h[k + j * n] = cc * a + sc * b;
+            h[k + 1 + j * n] = c * b - s * a;
         }
     }
     for k in lo..top {
         let (c, s) = rotations[k];
+        let (cc, sc) = (c.conj(), s.conj());
         // Columns k, k+1 ← columns · [[c, −s̄], [s, c̄]] (the conjugate transpose).
-        for i in lo..=(k + 1).min(top) {
-            let (a, b) = (h[(i, k)], h[(i, k + 1)]);
-            h[(i, k)] = a * c + b * s;
-            h[(i, k + 1)] = b * c.conj() - a * s.conj();
+        let end = (k + 1).min(top);
+        let (left, right) = h.split_at_mut((k + 1) * n);
+        let (col_k, col_k1) = (&mut left[k * n + lo..=k * n + end], &mut right[lo..=end]);
+        for (a, b) in col_k.iter_mut().zip(col_k1.iter_mut()) {
+            let (x, y) = (*a, *b);
+            *a = x * c + y * s;
+            *b = y * cc - x * sc;
         }
     }
     for k in lo..=top {
-        h[(k, k)] += shift;
+        h[k + k * n] += shift;
     }
 }

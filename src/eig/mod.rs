@@ -22,6 +22,7 @@
 //! range (it works for any `n`, with `O(n³)` cost).
 
 mod balance;
+mod complex_hessenberg;
 mod complex_qr;
 mod francis;
 mod hessenberg;
@@ -30,7 +31,8 @@ mod vector;
 use nalgebra::{Complex, DMatrix};
 use thiserror::Error;
 
-pub use complex_qr::hessenberg_eigenvalues;
+pub use complex_hessenberg::reduce as complex_hessenberg;
+pub use complex_qr::{hessenberg_eigenvalues, sqrt as complex_sqrt};
 use vector::Reduction;
 pub use vector::{eigenvector, HessenbergVectors, INVERSE_ITERATION_CAP};
 

@@ -85,7 +85,7 @@ impl HessenbergVectors {
         if a.nrows() == 0 || a.ncols() != a.nrows() || a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
             return None;
         }
-        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        let (q, h) = super::complex_hessenberg(a.clone());
         Some(HessenbergVectors { q: Basis::Complex(q), h, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
     }
 

@@ -102,18 +102,38 @@ impl BranchSolver for StateSpace<'_> {
 }
 
 /// The p-k method (§F3): aero matrices for harmonic motion at `k = ω c_r / 2U`, and per mode a
-/// secant iteration on `Im s(ω) = ω`.
+/// secant iteration on `Im s(ω) = ω`, warm-started from the branch's earlier results
+/// ([`PkStart`]).
 pub struct PkSolver<'a> {
     /// The model.
     pub model: &'a ModalModel,
     /// `M_s⁻¹` times `K_s`, `M_0`, `C_1`, `C_1^c`, `K_2^c` and `C_s`, as complex matrices
     /// (`None` for a singular `M_s`).
     matrices: Option<[DMatrix<C64>; 6]>,
+    /// The latest results, newest last (at most [`PK_MEMORY_PER_MODE`] per mode).
+    memory: RefCell<Vec<PkStart>>,
 }
 
+/// What a converged p-k point leaves for the next speed of its branch: a seed equal to `s` is
+/// recognised, its frequency extrapolated linearly in speed from the point before it (`from`,
+/// when that was a p-k result too), and the secant's first step taken with the slope
+/// `d = dIm s/dω` measured at it (a pure fixed-point step, `d = 0`, without it). Only the start
+/// changes: the iteration still stops at [`PK_TOLERANCE`] with the root found at that `ω`,
+/// matched to its seed as before.
+#[derive(Clone, Copy, Debug)]
+struct PkStart {
+    speed_m_s: f64,
+    s: C64,
+    from: Option<(f64, f64)>,
+    slope: f64,
+}
+
+/// Results kept per retained mode (a few continuation steps of every branch).
+const PK_MEMORY_PER_MODE: usize = 8;
 /// Secant iterations per p-k point.
 const MAX_PK_ITERATIONS: usize = 60;
-/// Convergence of the p-k frequency: `|Δω| < 1e-9 ω`.
+/// Convergence of the p-k frequency `ω`: the residual `|Im s(ω) − ω|` and the secant's estimate
+/// of the error of `ω` both below `1e-9 ω`.
 const PK_TOLERANCE: f64 = 1e-9;
 
 impl<'a> PkSolver<'a> {
@@ -124,7 +144,7 @@ impl<'a> PkSolver<'a> {
             [&m.structure.stiffness, &m.aero.mass, &m.aero.damping, &m.aero.circulatory_damping, &m.aero.circulatory_stiffness, &m.structure.damping]
                 .map(|x| complexify(&(&minv * x)))
         });
-        PkSolver { model, matrices }
+        PkSolver { model, matrices, memory: RefCell::new(Vec::new()) }
     }
 
     /// `M_s⁻¹ (K_s − Q(iω))` at speed `U` for harmonic aero at frequency `ω`, with
@@ -164,7 +184,7 @@ impl<'a> PkSolver<'a> {
         let vectors = crate::eig::HessenbergVectors::complex(&a).ok_or_else(not_converged)?;
         let values = vectors.eigenvalues(cap).ok_or_else(not_converged)?.into_iter();
         // The undamped roots are `s = i√μ`.
-        let values: Vec<C64> = if undamped { values.map(|mu| C64::new(0.0, 1.0) * mu.sqrt()).collect() } else { values.collect() };
+        let values: Vec<C64> = if undamped { values.map(|mu| C64::new(0.0, 1.0) * crate::eig::complex_sqrt(mu)).collect() } else { values.collect() };
         let values: Vec<C64> = values.into_iter().filter(|s| s.im > 0.0).collect();
         best_match_nearest(seed, &values, |s| {
             let lambda = if undamped { -s * s } else { s };
@@ -173,15 +193,45 @@ impl<'a> PkSolver<'a> {
     }
 }
 
+impl PkSolver<'_> {
+    /// The start of the secant for `seed` at `speed_m_s`: the first frequency, the slope
+    /// `dIm s/dω` for the first step, and the seed's own `(speed, ω)` when it is a p-k result.
+    fn start(&self, speed_m_s: f64, seed: &Root) -> (f64, f64, Option<(f64, f64)>) {
+        let memory = self.memory.borrow();
+        let Some(known) = memory.iter().rev().find(|m| m.s == seed.s) else { return (seed.s.im, 0.0, None) };
+        let here = (known.speed_m_s, known.s.im);
+        let predicted = known.from.map_or(here.1, |(u0, w0)| here.1 + (here.1 - w0) * (speed_m_s - here.0) / (here.0 - u0));
+        (if predicted.is_finite() && predicted > 0.0 { predicted } else { here.1 }, known.slope, Some(here))
+    }
+
+    fn remember(&self, start: PkStart) {
+        let mut memory = self.memory.borrow_mut();
+        if memory.len() == PK_MEMORY_PER_MODE * self.model.n_modes().max(1) {
+            memory.remove(0);
+        }
+        memory.push(start);
+    }
+}
+
 impl BranchSolver for PkSolver<'_> {
     type Error = FlutterError;
 
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let lost_below = 1e-4 * self.model.structure.frequencies_rad_s.first().copied().unwrap_or(1.0);
-        let mut w0 = seed.s.im.max(lost_below);
+        let (start, slope, from) = self.start(speed_m_s, seed);
+        let mut w0 = start.max(lost_below);
         let Some((r0, mut ambiguous)) = self.root_at(speed_m_s, w0, seed)? else { return Ok(None) };
         let mut g0 = r0.s.im - w0;
-        let mut w1 = r0.s.im;
+        let converged = |best: Root, ambiguous: bool, slope: f64| {
+            self.remember(PkStart { speed_m_s, s: best.s, from, slope });
+            Ok(Some((best, ambiguous)))
+        };
+        if g0.abs() <= PK_TOLERANCE * w0 && (g0 / (1.0 - slope)).abs() <= PK_TOLERANCE * w0 {
+            return converged(r0, ambiguous, slope);
+        }
+        // The root of g(ω) = Im s(ω) − ω from the first point, with g' ≈ d − 1.
+        let first = w0 + g0 / (1.0 - slope);
+        let mut w1 = if first.is_finite() && first > 0.0 { first } else { r0.s.im };
         let mut best = r0;
         for _ in 0..MAX_PK_ITERATIONS {
             if w1 < lost_below {
@@ -191,10 +241,13 @@ impl BranchSolver for PkSolver<'_> {
             ambiguous |= amb;
             let g1 = r1.s.im - w1;
             best = r1;
-            if g1.abs() <= PK_TOLERANCE * w1 {
-                return Ok(Some((best, ambiguous)));
-            }
+            // The secant step `g₁/g'` is the error of `ω₁` to first order: both it and the
+            // residual `g₁` must be within the tolerance.
             let next = if g1 != g0 { w1 - g1 * (w1 - w0) / (g1 - g0) } else { w1 + g1 };
+            if g1.abs() <= PK_TOLERANCE * w1 && (next - w1).abs() <= PK_TOLERANCE * w1 {
+                let secant = (g1 - g0) / (w1 - w0);
+                return converged(best, ambiguous, if secant.is_finite() { 1.0 + secant } else { slope });
+            }
             (w0, g0) = (w1, g1);
             w1 = if next.is_finite() && next > 0.0 { next } else { 0.5 * w0 };
         }

@@ -125,7 +125,7 @@ pub(crate) fn best_match_nearest<E>(
     let scale = seed.s.norm().max(1e-12);
     let bound = |s: C64| 1.0 + 1e-12 - 0.25 * ((s - seed.s).norm() / scale).min(1.0);
     let mut order: Vec<C64> = values.to_vec();
-    order.sort_by(|a, b| (a - seed.s).norm().total_cmp(&(b - seed.s).norm()));
+    order.sort_by(|a, b| (a - seed.s).norm_sqr().total_cmp(&(b - seed.s).norm_sqr()));
     let mut shaped: Vec<Root> = Vec::new();
     let mut best = f64::NEG_INFINITY;
     for s in order {

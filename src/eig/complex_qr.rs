@@ -1,7 +1,8 @@
 //! Eigenvalues of a complex upper Hessenberg matrix by the shifted QR iteration (EISPACK
-//! `comqr`, Wilkinson shifts, exceptional shifts every ten iterations on one eigenvalue),
-//! eigenvalues only: each QR step touches only the active window, and no Schur vectors are
-//! accumulated (a third or less of a full complex Schur decomposition).
+//! `comqr`, Wilkinson shifts, exceptional shifts every ten iterations on one eigenvalue; a
+//! deflated 2×2 block is solved in closed form), eigenvalues only: each QR step touches only
+//! the active window, and no Schur vectors are accumulated (a third or less of a full complex
+//! Schur decomposition).
 
 use nalgebra::{Complex, DMatrix};
 
@@ -29,6 +30,15 @@ pub fn hessenberg_eigenvalues(h: &mut DMatrix<C64>, max_iterations: usize) -> Op
         if lo == top {
             values[top] = h[(top, top)];
             (hi, its) = (top, 0);
+            continue;
+        }
+        if lo + 1 == top {
+            // A 2×2 block: its two eigenvalues in closed form, `m ± √(((a − d)/2)² + bc)`.
+            let (a, b, c, d) = (h[(lo, lo)], h[(lo, top)], h[(top, lo)], h[(top, top)]);
+            let (mean, half) = ((a + d) * 0.5, (a - d) * 0.5);
+            let root = sqrt(half * half + b * c);
+            (values[lo], values[top]) = (mean + root, mean - root);
+            (hi, its) = (lo, 0);
             continue;
         }
         if total == max_iterations {

@@ -115,17 +115,31 @@ pub struct PkSolver<'a> {
 }
 
 /// What a converged p-k point leaves for the next speed of its branch: a seed equal to `s` is
-/// recognised, its frequency extrapolated linearly in speed from the point before it (`from`,
-/// when that was a p-k result too), and the secant's first step taken with the slope
-/// `d = dIm s/dω` measured at it (a pure fixed-point step, `d = 0`, without it). Only the start
-/// changes: the iteration still stops at [`PK_TOLERANCE`] with the root found at that `ω`,
-/// matched to its seed as before.
+/// recognised, its frequency extrapolated in speed through it and the branch's points before it
+/// (`before`: the seed's seed and the one before that, where those were p-k results too;
+/// quadratic through three points, linear through two), and the secant's first step taken with
+/// the slope `dIm s/dω` measured at it (a pure fixed-point step, slope 0, without it). Only the
+/// start changes: the iteration still stops at [`PK_TOLERANCE`] with the root found at that
+/// `ω`, matched to its seed as before.
 #[derive(Clone, Copy, Debug)]
 struct PkStart {
     speed_m_s: f64,
     s: C64,
-    from: Option<(f64, f64)>,
+    before: [Option<(f64, f64)>; 2],
     slope: f64,
+}
+
+impl PkStart {
+    /// The frequency extrapolated to `speed_m_s` (Newton's divided differences).
+    fn predict(&self, speed_m_s: f64) -> f64 {
+        let (u0, w0) = (self.speed_m_s, self.s.im);
+        let Some((u1, w1)) = self.before[0] else { return w0 };
+        let d01 = (w0 - w1) / (u0 - u1);
+        let linear = w0 + d01 * (speed_m_s - u0);
+        let Some((u2, w2)) = self.before[1] else { return linear };
+        let d012 = (d01 - (w1 - w2) / (u1 - u2)) / (u0 - u2);
+        linear + d012 * (speed_m_s - u0) * (speed_m_s - u1)
+    }
 }
 
 /// Results kept per retained mode (a few continuation steps of every branch).
@@ -133,8 +147,11 @@ const PK_MEMORY_PER_MODE: usize = 8;
 /// Secant iterations per p-k point.
 const MAX_PK_ITERATIONS: usize = 60;
 /// Convergence of the p-k frequency `ω`: the residual `|Im s(ω) − ω|` and the secant's estimate
-/// of the error of `ω` both below `1e-9 ω`.
+/// of the error of `ω` both below `1e-9 ω` (the residual alone after [`PK_POLISH`] more steps).
 const PK_TOLERANCE: f64 = 1e-9;
+/// Secant steps allowed, once the residual is within [`PK_TOLERANCE`], for the error estimate
+/// to follow it.
+const PK_POLISH: usize = 2;
 
 impl<'a> PkSolver<'a> {
     /// A p-k solver for one model (its matrices made complex once).
@@ -195,13 +212,13 @@ impl<'a> PkSolver<'a> {
 
 impl PkSolver<'_> {
     /// The start of the secant for `seed` at `speed_m_s`: the first frequency, the slope
-    /// `dIm s/dω` for the first step, and the seed's own `(speed, ω)` when it is a p-k result.
-    fn start(&self, speed_m_s: f64, seed: &Root) -> (f64, f64, Option<(f64, f64)>) {
+    /// `dIm s/dω` for the first step, and the points of the branch before (see [`PkStart`]).
+    fn start(&self, speed_m_s: f64, seed: &Root) -> (f64, f64, [Option<(f64, f64)>; 2]) {
         let memory = self.memory.borrow();
-        let Some(known) = memory.iter().rev().find(|m| m.s == seed.s) else { return (seed.s.im, 0.0, None) };
-        let here = (known.speed_m_s, known.s.im);
-        let predicted = known.from.map_or(here.1, |(u0, w0)| here.1 + (here.1 - w0) * (speed_m_s - here.0) / (here.0 - u0));
-        (if predicted.is_finite() && predicted > 0.0 { predicted } else { here.1 }, known.slope, Some(here))
+        let Some(known) = memory.iter().rev().find(|m| m.s == seed.s) else { return (seed.s.im, 0.0, [None, None]) };
+        let predicted = known.predict(speed_m_s);
+        let first = if predicted.is_finite() && predicted > 0.0 { predicted } else { known.s.im };
+        (first, known.slope, [Some((known.speed_m_s, known.s.im)), known.before[0]])
     }
 
     fn remember(&self, start: PkStart) {
@@ -218,21 +235,21 @@ impl BranchSolver for PkSolver<'_> {
 
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let lost_below = 1e-4 * self.model.structure.frequencies_rad_s.first().copied().unwrap_or(1.0);
-        let (start, slope, from) = self.start(speed_m_s, seed);
+        let (start, slope, before) = self.start(speed_m_s, seed);
         let mut w0 = start.max(lost_below);
         let Some((r0, mut ambiguous)) = self.root_at(speed_m_s, w0, seed)? else { return Ok(None) };
         let mut g0 = r0.s.im - w0;
         let converged = |best: Root, ambiguous: bool, slope: f64| {
-            self.remember(PkStart { speed_m_s, s: best.s, from, slope });
+            self.remember(PkStart { speed_m_s, s: best.s, before, slope });
             Ok(Some((best, ambiguous)))
         };
         if g0.abs() <= PK_TOLERANCE * w0 && (g0 / (1.0 - slope)).abs() <= PK_TOLERANCE * w0 {
             return converged(r0, ambiguous, slope);
         }
-        // The root of g(ω) = Im s(ω) − ω from the first point, with g' ≈ d − 1.
+        // The root of g(ω) = Im s(ω) − ω from the first point, with g' ≈ slope − 1.
         let first = w0 + g0 / (1.0 - slope);
         let mut w1 = if first.is_finite() && first > 0.0 { first } else { r0.s.im };
-        let mut best = r0;
+        let (mut best, mut polished) = (r0, 0);
         for _ in 0..MAX_PK_ITERATIONS {
             if w1 < lost_below {
                 return Ok(None); // §F3: frequency driven to zero, the mode is lost
@@ -242,12 +259,17 @@ impl BranchSolver for PkSolver<'_> {
             let g1 = r1.s.im - w1;
             best = r1;
             // The secant step `g₁/g'` is the error of `ω₁` to first order: both it and the
-            // residual `g₁` must be within the tolerance.
+            // residual `g₁` must be within the tolerance, except that after [`PK_POLISH`] more
+            // steps the residual alone decides (where rounding noise in `g` keeps the step
+            // large: an ill-conditioned fixed point, `dIm s/dω → 1` as a frequency is driven to
+            // zero).
             let next = if g1 != g0 { w1 - g1 * (w1 - w0) / (g1 - g0) } else { w1 + g1 };
-            if g1.abs() <= PK_TOLERANCE * w1 && (next - w1).abs() <= PK_TOLERANCE * w1 {
+            let residual_ok = g1.abs() <= PK_TOLERANCE * w1;
+            if residual_ok && ((next - w1).abs() <= PK_TOLERANCE * w1 || polished == PK_POLISH) {
                 let secant = (g1 - g0) / (w1 - w0);
                 return converged(best, ambiguous, if secant.is_finite() { 1.0 + secant } else { slope });
             }
+            polished += usize::from(residual_ok);
             (w0, g0) = (w1, g1);
             w1 = if next.is_finite() && next > 0.0 { next } else { 0.5 * w0 };
         }

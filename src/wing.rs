@@ -42,7 +42,7 @@ impl WingModel {
     /// # Ok::<(), barchain::Error>(())
     /// ```
     pub fn build(case: &Case, theory: StripTheory) -> Result<WingModel, Error> {
-        WingModel::assemble(case, theory, None, None)
+        WingModel::assemble(case, theory, None)
     }
 
     /// The wing of a nearby `case` (a perturbed design, theory.md §G2): like [`WingModel::build`], but
@@ -51,28 +51,16 @@ impl WingModel {
     /// scaling is reused when the planform, aero options and strips are unchanged.
     /// `theory` must be the one `self` was built with.
     pub fn rebuild(&self, case: &Case, theory: StripTheory) -> Result<WingModel, Error> {
-        WingModel::assemble(case, theory, Some(self), None)
+        WingModel::assemble(case, theory, Some(self))
     }
 
-    /// [`WingModel::rebuild`] with the bar chain of the nearby `case` and its modes given (continued along their
-    /// derivatives, theory.md §G5) instead of solved.
-    pub(crate) fn rebuild_with(&self, case: &Case, theory: StripTheory, chain: BarChain, modes: Modes) -> Result<WingModel, Error> {
-        WingModel::assemble(case, theory, Some(self), Some((chain, modes)))
-    }
-
-    fn assemble(case: &Case, theory: StripTheory, near: Option<&WingModel>, given: Option<(BarChain, Modes)>) -> Result<WingModel, Error> {
+    fn assemble(case: &Case, theory: StripTheory, near: Option<&WingModel>) -> Result<WingModel, Error> {
         let count = case.analysis.modes;
-        let (chain, modes) = match given {
-            Some(given) => given,
-            None => {
-                let chain = BarChain::from_case(case, case.analysis.segments);
-                let modes = match near {
-                    Some(w) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
-                    Some(w) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
-                    _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
-                };
-                (chain, modes)
-            }
+        let chain = BarChain::from_case(case, case.analysis.segments);
+        let modes = match near {
+            Some(w) if w.modes.omega.len() == count && w.chain == chain => w.modes.clone(),
+            Some(w) if w.modes.omega.len() == count && w.chain.len() == chain.len() => w.modes.near(&chain)?,
+            _ => Modes::compute(&chain, count, ModeSolver::Banded)?,
         };
         let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
         let same_strips = |w: &WingModel| w.chain.segments.iter().map(|s| s.y_mid).eq(y_mid.iter().copied());

@@ -30,3 +30,64 @@ pub struct ModalAero {
     /// rate `2U/c_r` [m].
     pub reference_chord_m: f64,
 }
+
+/// Per-strip coefficients of the five operators (`M_0`, `C_1`, `C_1^c`, `C_1^c` SQU, `K_2^c`):
+/// `W[k][a][b]` over the strip motions `(ζ, φ, θ)` (see [`super::strip_coefficients`]).
+pub(crate) type StripCoefficients = [[[f64; 3]; 3]; super::OPERATORS];
+
+/// The first-order change of a wing's modal operators (theory.md §G6). Every operator is
+/// `X = Σ_i Z_iᵀ W_i Z_i` over the strips, with `Z_i` the strip motions `(ζ, φ, θ)` of the
+/// retained modes (linear in the shapes) and `W_i` the strip's coefficients, so
+/// `dX = Σ_i (dZ_iᵀ W_i Z_i + Z_iᵀ W_i dZ_i + Z_iᵀ dW_i Z_i)`: exact in the shapes, no second
+/// copy of the strip theory (the coefficients are read off it).
+pub(crate) struct AeroSensitivity {
+    motion: DMatrix<f64>,
+    /// `[W Z | Wᵀ Z]` of each operator side by side (`3n × 2·5·n_r`).
+    weighted: DMatrix<f64>,
+}
+
+/// `W Z` (or `Wᵀ Z`) of one operator's strip coefficients, block by block.
+fn block_product(coefficients: &[StripCoefficients], k: usize, transposed: bool, z: &DMatrix<f64>, out: &mut DMatrix<f64>, col: usize) {
+    for (i, c) in coefficients.iter().enumerate() {
+        for r in 0..z.ncols() {
+            for a in 0..3 {
+                out[(3 * i + a, col + r)] = (0..3).map(|b| if transposed { c[k][b][a] } else { c[k][a][b] } * z[(3 * i + b, r)]).sum();
+            }
+        }
+    }
+}
+
+impl AeroSensitivity {
+    /// Prepared from the base strip coefficients and the strip motions of the base modes.
+    pub(crate) fn new(coefficients: &[StripCoefficients], motion: DMatrix<f64>) -> AeroSensitivity {
+        let nr = motion.ncols();
+        let mut weighted = DMatrix::zeros(motion.nrows(), 2 * super::OPERATORS * nr);
+        for k in 0..super::OPERATORS {
+            block_product(coefficients, k, false, &motion, &mut weighted, k * nr);
+            block_product(coefficients, k, true, &motion, &mut weighted, (super::OPERATORS + k) * nr);
+        }
+        AeroSensitivity { motion, weighted }
+    }
+
+    /// The derivatives of the five operators for a change `d_motion` of the strip motions
+    /// (`None`: the modes do not move) and `d_coefficients` of the strip coefficients (`None`:
+    /// the strip data do not change), both per unit parameter.
+    pub(crate) fn derivative(&self, d_motion: Option<&DMatrix<f64>>, d_coefficients: Option<&[StripCoefficients]>) -> [DMatrix<f64>; super::OPERATORS] {
+        let nr = self.motion.ncols();
+        let mut out: [DMatrix<f64>; super::OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
+        if let Some(dz) = d_motion {
+            let p = dz.tr_mul(&self.weighted);
+            for (k, d) in out.iter_mut().enumerate() {
+                *d += p.columns(k * nr, nr) + p.columns((super::OPERATORS + k) * nr, nr).transpose();
+            }
+        }
+        if let Some(dc) = d_coefficients {
+            let mut dwz = DMatrix::zeros(self.motion.nrows(), nr);
+            for (k, d) in out.iter_mut().enumerate() {
+                block_product(dc, k, false, &self.motion, &mut dwz, 0);
+                *d += self.motion.tr_mul(&dwz);
+            }
+        }
+        out
+    }
+}

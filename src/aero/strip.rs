@@ -29,6 +29,61 @@ fn strip_motions(chain: &BarChain, modes: &Modes) -> Vec<StripMotion> {
         .collect()
 }
 
+/// What one strip's airload is made of (§A2): width `l`, semichord `b`, the offsets from the
+/// elastic axis `x_AC`, `x_MC`, `x_CP` (§C), `πρb²`, `κρbC̄_lα` and the sweep's `cos Λ`, `tan Λ`.
+struct Strip {
+    l: f64,
+    semichord: f64,
+    x_ac: f64,
+    x_mc: f64,
+    x_cp: f64,
+    apparent: f64,
+    lift_gain: f64,
+    cos: f64,
+    tan: f64,
+}
+
+/// The strips of a case's chain with its 3-D scaling `κ`.
+fn strips<'a>(case: &'a Case, chain: &'a BarChain, scaling: &'a Scaling) -> impl Iterator<Item = Strip> + 'a {
+    let sweep = case.sweep_rad();
+    let (cos, tan) = (sweep.cos(), sweep.tan());
+    let rho = case.density;
+    let chord = case.wing.chord;
+    let semichord = chord / 2.0;
+    let apparent = PI * rho * semichord * semichord; // πρb²
+    chain.segments.iter().zip(&scaling.kappa).map(move |(seg, kappa)| Strip {
+        l: seg.length,
+        semichord,
+        x_ac: (0.25 - seg.x_ea_fraction) * chord,
+        x_mc: (0.5 - seg.x_ea_fraction) * chord,
+        x_cp: (0.75 - seg.x_ea_fraction) * chord,
+        apparent,
+        lift_gain: kappa * rho * semichord * case.wing.lift_slope, // κρbC̄_lα per Ū
+        cos,
+        tan,
+    })
+}
+
+/// Number of modal operators of [`entries`]: `M_0`, `C_1`, `C_1^c`, `C_1^c` (SQU), `K_2^c`.
+pub(crate) const OPERATORS: usize = 5;
+
+/// One strip's contribution to entry `(r, s)` of the five operators, in [`OPERATORS`] order, for
+/// the motion `a = (ζ, φ, θ)` of mode `r` (the virtual work) and `b` of mode `s`: bilinear in
+/// `a` and `b`.
+fn entries(w: &Strip, a: [f64; 3], b: [f64; 3]) -> [f64; OPERATORS] {
+    let ([zr, _, tr], [zs, ps, ts]) = (a, b);
+    let (l, apparent, lift_gain, cos, tan) = (w.l, w.apparent, w.lift_gain, w.cos, w.tan);
+    let (x_mc, x_cp) = (w.x_mc, w.x_cp);
+    let force_shape = zr - w.x_ac * tr; // lift at the AC, virtual work on mode r
+    [
+        l * apparent * (zr * (-zs + x_mc * ts) + tr * (x_mc * zs - (x_mc * x_mc + w.semichord * w.semichord / 8.0) * ts)),
+        l * apparent * cos * (zr * (ts - tan * ps) + tr * (-x_cp * ts + x_mc * tan * ps)),
+        l * lift_gain * cos * force_shape * (-zs + x_cp * ts),
+        l * lift_gain * cos * force_shape * (-zs),
+        l * lift_gain * cos * cos * force_shape * (ts - tan * ps),
+    ]
+}
+
 /// The modal aerodynamic operators of a case (§F1) from its chain, modes and 3-D scaling.
 ///
 /// Per strip `i` (width `l_i`, semichord `b = c̄/2`, offsets from the elastic axis `x_AC`,
@@ -39,37 +94,18 @@ fn strip_motions(chain: &BarChain, modes: &Modes) -> Vec<StripMotion> {
 ///   giving `U² K_2^c` and `U C_1^c` (and `C_1^c` without `x_CP θ̇` for SQU, §A5).
 pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scaling) -> ModalAero {
     let nr = modes.omega.len();
-    let sweep = case.sweep_rad();
-    let (cos, tan) = (sweep.cos(), sweep.tan());
-    let rho = case.density;
-    let chord = case.wing.chord;
-    let semichord = chord / 2.0;
-    let apparent = PI * rho * semichord * semichord; // πρb²
-    let mut m0 = DMatrix::zeros(nr, nr);
-    let mut c1 = DMatrix::zeros(nr, nr);
-    let mut c1c = DMatrix::zeros(nr, nr);
-    let mut c1c_squ = DMatrix::zeros(nr, nr);
-    let mut k2c = DMatrix::zeros(nr, nr);
-    for ((seg, motion), kappa) in chain.segments.iter().zip(strip_motions(chain, modes)).zip(&scaling.kappa) {
-        let x_ac = (0.25 - seg.x_ea_fraction) * chord;
-        let x_mc = (0.5 - seg.x_ea_fraction) * chord;
-        let x_cp = (0.75 - seg.x_ea_fraction) * chord;
-        let l = seg.length;
-        let lift_gain = kappa * rho * semichord * case.wing.lift_slope; // κρbC̄_lα per Ū
+    let mut ops: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
+    for (w, motion) in strips(case, chain, scaling).zip(strip_motions(chain, modes)) {
         let (z, p, t) = (&motion.zeta, &motion.phi, &motion.theta);
         for r in 0..nr {
-            let force_shape = z[r] - x_ac * t[r]; // lift at the AC, virtual work on mode r
             for s in 0..nr {
-                m0[(r, s)] += l * apparent
-                    * (z[r] * (-z[s] + x_mc * t[s]) + t[r] * (x_mc * z[s] - (x_mc * x_mc + semichord * semichord / 8.0) * t[s]));
-                c1[(r, s)] += l * apparent * cos
-                    * (z[r] * (t[s] - tan * p[s]) + t[r] * (-x_cp * t[s] + x_mc * tan * p[s]));
-                k2c[(r, s)] += l * lift_gain * cos * cos * force_shape * (t[s] - tan * p[s]);
-                c1c[(r, s)] += l * lift_gain * cos * force_shape * (-z[s] + x_cp * t[s]);
-                c1c_squ[(r, s)] += l * lift_gain * cos * force_shape * (-z[s]);
+                for (op, e) in ops.iter_mut().zip(entries(&w, [z[r], p[r], t[r]], [z[s], p[s], t[s]])) {
+                    op[(r, s)] += e;
+                }
             }
         }
     }
+    let [m0, c1, c1c, c1c_squ, k2c] = ops;
     ModalAero {
         mass: m0,
         damping: c1,
@@ -77,6 +113,42 @@ pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scalin
         circulatory_damping_squ: c1c_squ,
         circulatory_stiffness: k2c,
         lift_deficiency: scaling.lift_deficiency.clone(),
-        reference_chord_m: chord,
+        reference_chord_m: case.wing.chord,
     }
+}
+
+/// The coefficients of [`entries`] of every strip (theory.md §G6): `W[k][a][b]`, entry
+/// `(r, s)` of operator `k` being `Σ_i Σ_ab W_i[k][a][b] a_i^r b_i^s` over the strip motions
+/// `(ζ, φ, θ)` ([`motions`]). Read off the one strip-theory expression at unit motions.
+pub(crate) fn strip_coefficients(case: &Case, chain: &BarChain, scaling: &Scaling) -> Vec<[[[f64; 3]; 3]; OPERATORS]> {
+    let unit = |a: usize| std::array::from_fn(|i| f64::from(u8::from(i == a)));
+    strips(case, chain, scaling)
+        .map(|w| {
+            let mut c = [[[0.0; 3]; 3]; OPERATORS];
+            for a in 0..3 {
+                for b in 0..3 {
+                    for (k, e) in entries(&w, unit(a), unit(b)).into_iter().enumerate() {
+                        c[k][a][b] = e;
+                    }
+                }
+            }
+            c
+        })
+        .collect()
+}
+
+/// The strip motions of mode shapes (columns, rows as [`Modes::shapes`]): rows `3i, 3i+1, 3i+2`
+/// are `ζ_i, φ_i, θ_i` of strip `i` (linear in the shapes).
+pub(crate) fn motions(chain: &BarChain, shapes: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = chain.len();
+    let mut out = DMatrix::zeros(3 * n, shapes.ncols());
+    for (r, column) in shapes.column_iter().enumerate() {
+        let column = column.as_slice();
+        for (i, zeta) in chain.midpoint_deflection(&column[..n]).into_iter().enumerate() {
+            out[(3 * i, r)] = zeta;
+            out[(3 * i + 1, r)] = column[i];
+            out[(3 * i + 2, r)] = column[n + i];
+        }
+    }
+    out
 }

@@ -5,6 +5,7 @@
 //! method, §G5: no perturbed mode solve), checked by its one-sided halves (§G3); non-smooth
 //! points are flagged, never differentiated (§G4).
 
+mod model;
 mod parameter;
 mod point;
 mod root;
@@ -13,11 +14,13 @@ pub use parameter::{Parameter, RELATIVE_STEP};
 pub(crate) use point::CriticalPoint;
 
 use crate::aero::StripTheory;
+use crate::eig;
 use crate::flutter::eigen::C64;
 use crate::flutter::{Flow, Method, Stability};
-use crate::case::Case;
-use crate::structure::{BarChain, ModeSensitivity};
 use crate::{Error, WingModel};
+use model::Linearisation;
+use nalgebra::DMatrix;
+use root::SimpleRoot;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 use std::f64::consts::TAU;
 
@@ -38,6 +41,10 @@ pub(crate) const STEP_AGREEMENT: f64 = 1e-2;
 /// Absolute part of the one-sided agreement, in output per relative change of the parameter's
 /// natural scale (the derivative's own scale when it is nearly zero by cancellation).
 pub(crate) const ELASTICITY_FLOOR: f64 = 1e-2;
+/// Largest change of a mode over the step, relative to the mode (§G6): `√(STEP_AGREEMENT · h)`
+/// at `h = RELATIVE_STEP`, where the modes' own curvature would make the one-sided differences
+/// of §G3 disagree.
+pub(crate) const MODE_STEP: f64 = 1e-3;
 
 /// Derivatives of one parameter, per unit of the parameter (SI; per unit relative change for a
 /// group). `None` where undefined (no flutter / divergence, or flagged non-smooth).
@@ -70,11 +77,20 @@ impl Serialize for Gradients {
     }
 }
 
-/// The critical root at the flutter point and its exact speed derivative (§G1).
+/// The critical root at the flutter point, its state matrix and exact speed derivative (§G1).
 struct FlutterRoot {
     speed: f64,
-    lambda: C64,
+    matrix: DMatrix<f64>,
+    root: SimpleRoot,
+    gap: f64,
     d_speed: C64,
+}
+
+/// The critical eigenvalue `ν` of the divergence pencil `P = K_s⁻¹K_2^c` (§G1).
+struct DivergenceRoot {
+    pencil: DMatrix<f64>,
+    root: SimpleRoot,
+    gap: f64,
 }
 
 /// Gradients of the flutter point and divergence speed found by `stability` (an [`analyse`]
@@ -87,52 +103,53 @@ pub fn gradients(wing: &WingModel, theory: StripTheory, method: Method, stabilit
 }
 
 /// Gradients at a critical point of `wing` (`flow`: lag states for p-k and ss, SQU for p),
-/// for callers that locate the point themselves (a sweep's refined design, §G).
+/// for callers that locate the point themselves (a sweep's refined design, §G). Per parameter:
+/// the model's first-order change (§G6), the roots' first derivatives from their eigenvectors
+/// and the second-order check of their smoothness at the step scale (§G6).
 pub(crate) fn gradients_at(wing: &WingModel, theory: StripTheory, flow: Flow, point: &CriticalPoint, parameters: &[Parameter]) -> Result<Gradients, Error> {
     let mut nonsmooth = point.flutter_nonsmooth.clone();
     let flutter = point.flutter.filter(|_| nonsmooth.is_empty()).and_then(|(u, f)| flutter_root(wing, flow, u, f, &mut nonsmooth));
     let divergence = point.divergence_m_s.and_then(|u| {
-        let nu = C64::new(1.0 / (u * u), 0.0);
-        let found = root::divergence_pencil(&wing.model).and_then(|p| root::eigenvalues(&p)).and_then(|v| root::continuing(&v, nu));
-        match found {
-            Some((v, gap)) if gap > CROSSING_SEPARATION * v.norm() => Some(v),
-            _ => {
-                nonsmooth.push("divergence: the critical eigenvalue of K_s⁻¹K_2 is not simple".into());
-                None
-            }
+        let found = divergence_root(&wing.model, C64::new(1.0 / (u * u), 0.0));
+        if found.is_none() {
+            nonsmooth.push("divergence: the critical eigenvalue of K_s⁻¹K_2 is not simple".into());
         }
+        found
     });
-    let centre = [flutter.as_ref().map(|f| f.lambda), divergence];
+    let mut linearisation = Linearisation::new(wing, theory);
     let mut entries = Vec::new();
-    let mut modal = None;
     for p in parameters {
         let h = p.step(&wing.case)?;
-        let mut sides = [[None; 2]; 2];
-        let moved = [p.moved(&wing.case, h)?, p.moved(&wing.case, -h)?];
-        match moved.iter().zip([h, -h]).find_map(|(c, delta)| c.validate().err().map(|e| (delta, e))) {
-            Some((delta, e)) => nonsmooth.push(format!("{}: a step of {delta:.3e} leaves the valid range ({e})", p.name)),
-            None => {
-                for (side, w) in sides.iter_mut().zip(perturbed(wing, theory, &moved, h, &mut modal)?) {
-                    *side = continued_roots(&w, flow, flutter.as_ref(), divergence);
-                }
-            }
-        }
-        let unit = RELATIVE_STEP / h;
         let mut s = Sensitivity::default();
-        if let Some(f) = &flutter {
-            let d = differences(&sides, centre[0], 0, h).map(|d| d.map(|dl| flutter_derivatives(f, dl)));
-            match d {
-                Some([c, plus, minus]) if agree(plus.0, minus.0, f.speed * unit) && agree(plus.1, minus.1, f.lambda.im / TAU * unit) => {
-                    (s.flutter_speed_m_s, s.flutter_frequency_hz) = (Some(c.0), Some(c.1));
+        let moved = [p.moved(&wing.case, h)?, p.moved(&wing.case, -h)?];
+        let change = match moved.iter().zip([h, -h]).find_map(|(c, delta)| c.validate().err().map(|e| (delta, e))) {
+            Some((delta, e)) => Err(format!("a step of {delta:.3e} leaves the valid range ({e})")),
+            None if flutter.is_none() && divergence.is_none() => Err(String::new()),
+            None => linearisation.change(&moved, h)?,
+        };
+        match change {
+            Err(why) if why.is_empty() => {}
+            Err(why) => nonsmooth.push(format!("{}: {why}", p.name)),
+            Ok(change) => {
+                let unit = RELATIVE_STEP / h;
+                if let Some(f) = &flutter {
+                    let d = change.state_matrix(&wing.model, flow, f.speed, &f.matrix).and_then(|da| step_derivatives(&f.root, f.gap, &da, h));
+                    match d.map(|d| d.map(|dl| flutter_derivatives(f, dl))) {
+                        Some([c, plus, minus]) if agree(plus.0, minus.0, f.speed * unit) && agree(plus.1, minus.1, f.root.lambda.im / TAU * unit) => {
+                            (s.flutter_speed_m_s, s.flutter_frequency_hz) = (Some(c.0), Some(c.1));
+                        }
+                        other => nonsmooth.push(disagreement(&p.name, "flutter", other.map(|d| d.map(|x| x.0)))),
+                    }
                 }
-                other => nonsmooth.push(disagreement(&p.name, "flutter", other.map(|d| d.map(|x| x.0)))),
-            }
-        }
-        if let Some(nu) = divergence {
-            let ud = 1.0 / nu.re.sqrt();
-            match differences(&sides, centre[1], 1, h).map(|d| d.map(|dn| -0.5 * ud / nu.re * dn.re)) {
-                Some([c, plus, minus]) if agree(plus, minus, ud * unit) => s.divergence_speed_m_s = Some(c),
-                other => nonsmooth.push(disagreement(&p.name, "divergence", other)),
+                if let Some(d) = &divergence {
+                    let nu = d.root.lambda.re;
+                    let ud = 1.0 / nu.sqrt();
+                    let dn = change.pencil(&wing.model, &d.pencil).and_then(|dp| step_derivatives(&d.root, d.gap, &dp, h));
+                    match dn.map(|dn| dn.map(|x| -0.5 * ud / nu * x.re)) {
+                        Some([c, plus, minus]) if agree(plus, minus, ud * unit) => s.divergence_speed_m_s = Some(c),
+                        other => nonsmooth.push(disagreement(&p.name, "divergence", other)),
+                    }
+                }
             }
         }
         entries.push((p.name.clone(), s));
@@ -140,47 +157,24 @@ pub(crate) fn gradients_at(wing: &WingModel, theory: StripTheory, flow: Flow, po
     Ok(Gradients { entries, nonsmooth })
 }
 
-/// The wings of the cases `moved` = `p ± h` (§G2): the base modes where the bar chain is
-/// unchanged (density, aerodynamic fields), else the base modes continued to first order along
-/// their derivatives (§G5; `modal`: the base's Nelson factors, prepared once for all parameters).
-fn perturbed(base: &WingModel, theory: StripTheory, moved: &[Case; 2], h: f64, modal: &mut Option<ModeSensitivity>) -> Result<[WingModel; 2], Error> {
-    let chains = moved.clone().map(|c| BarChain::from_case(&c, c.analysis.segments));
-    if chains.iter().any(|c| *c == base.chain || c.len() != base.chain.len()) {
-        return Ok([base.rebuild(&moved[0], theory)?, base.rebuild(&moved[1], theory)?]);
-    }
-    let sensitivity = match modal {
-        Some(s) => s,
-        None => modal.insert(base.modes.sensitivity(&base.chain)?),
-    };
-    let d = sensitivity.derivative(&chains[0], &chains[1], h);
-    let [plus, minus] = chains;
-    Ok([base.rebuild_with(&moved[0], theory, plus, base.modes.stepped(&d, h))?, base.rebuild_with(&moved[1], theory, minus, base.modes.stepped(&d, -h))?])
+/// `[∂λ, ∂λ + h∂²λ/2, ∂λ − h∂²λ/2]` of a root along `∂A` (§G6): the derivative and what the
+/// forward and backward differences at the step `h` would be to second order. `None` when the
+/// root moves over the step by more than a fifth of its distance `gap` to the others (the rule
+/// by which a perturbed root is accepted as its continuation, §G2).
+fn step_derivatives(root: &SimpleRoot, gap: f64, da: &DMatrix<f64>, h: f64) -> Option<[C64; 3]> {
+    let first = root.first(da);
+    let half = 0.5 * h * root.second(da, first);
+    (5.0 * h * first.norm() <= gap).then_some([first, first + half, first - half])
 }
 
-/// The flutter root and divergence eigenvalue of a perturbed wing that continue the base ones,
-/// at the base flutter speed (§G2).
-fn continued_roots(w: &WingModel, flow: Flow, flutter: Option<&FlutterRoot>, divergence: Option<C64>) -> [Option<C64>; 2] {
-    let critical = flutter.and_then(|f| {
-        let a = w.model.state_matrix(flow, f.speed)?;
-        root::continuing(&root::eigenvalues(&a)?, f.lambda)
-    });
-    let pencil = divergence.and_then(|nu| root::continuing(&root::eigenvalues(&root::divergence_pencil(&w.model)?)?, nu));
-    [critical.map(|r| r.0), pencil.map(|r| r.0)]
-}
-
-/// Why a parameter's derivatives of `what` are null: no continued root at a step, or the
-/// one-sided speed derivatives `[central, forward, backward]` disagree.
+/// Why a parameter's derivatives of `what` are null: the root is not continued unambiguously
+/// over the step, or its second-order term at the step is not small: the derivatives
+/// `[central, forward, backward]` it implies disagree (§G6).
 fn disagreement(name: &str, what: &str, speeds: Option<[f64; 3]>) -> String {
     match speeds {
-        None => format!("{name}: {what}: no continued root at p ± h"),
-        Some([c, f, b]) => format!("{name}: {what}: one-sided differences disagree (central {c:.6e}, forward {f:.6e}, backward {b:.6e})"),
+        None => format!("{name}: {what}: the root moves over the step by more than a fifth of its distance to the others"),
+        Some([c, f, b]) => format!("{name}: {what}: not smooth at the step scale: derivative {c:.6e}, to second order forward {f:.6e}, backward {b:.6e}"),
     }
-}
-
-/// The central, forward and backward differences of sample column `col` about `centre` (§G3).
-fn differences(sides: &[[Option<C64>; 2]; 2], centre: Option<C64>, col: usize, h: f64) -> Option<[C64; 3]> {
-    let (plus, minus, centre) = (sides[0][col]?, sides[1][col]?, centre?);
-    Some([(plus - minus) / (2.0 * h), (plus - centre) / h, (centre - minus) / h])
 }
 
 /// `(dU_F/dp, df_F/dp)` from `∂λ/∂p` at fixed speed (§G1).
@@ -189,34 +183,49 @@ fn flutter_derivatives(f: &FlutterRoot, d_param: C64) -> (f64, f64) {
     (du, (d_param.im + f.d_speed.im * du) / TAU)
 }
 
-/// Whether the forward and backward derivatives agree (§G3); `unit` is the output per
+/// Whether the forward and backward derivatives agree (§G3, §G6); `unit` is the output per
 /// relative change of the parameter's natural scale.
 fn agree(a: f64, b: f64, unit: f64) -> bool {
     a.is_finite() && b.is_finite() && (a - b).abs() <= STEP_AGREEMENT * b.abs() + ELASTICITY_FLOOR * unit.abs()
 }
 
+/// The eigenvalue of `a` continuing `target`, prepared as a [`SimpleRoot`], with its distance to
+/// the other eigenvalues; `None` when it is not simple.
+fn simple_root(a: &DMatrix<f64>, target: C64) -> Option<(SimpleRoot, f64)> {
+    let (values, vectors) = eig::eigenvalues_and_vectors(a).ok()?;
+    let (lambda, gap) = root::continuing(&values, target)?;
+    Some((SimpleRoot::new(a, &vectors, lambda)?, gap))
+}
+
+/// The divergence pencil's eigenvalue continuing `nu`, if simple and separated (§G4).
+fn divergence_root(model: &crate::flutter::ModalModel, nu: C64) -> Option<DivergenceRoot> {
+    let pencil = root::divergence_pencil(model)?;
+    let (root, gap) = simple_root(&pencil, nu)?;
+    (gap > CROSSING_SEPARATION * root.lambda.norm()).then_some(DivergenceRoot { pencil, root, gap })
+}
+
 /// The critical root at the flutter point `(u, f_hz)` and `∂λ/∂U`, or `None` with the
 /// reasons (§G4: not simple, or tangent to the axis).
 fn flutter_root(wing: &WingModel, flow: Flow, u: f64, f_hz: f64, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
-    let root = wing.model.state_matrix(flow, u).and_then(|a| {
-        let (lambda, gap) = root::continuing(&root::eigenvalues(&a)?, C64::new(0.0, f_hz * TAU))?;
-        let d_speed = root::eigenvalue_derivative(&a, &root::state_matrix_speed_derivative(&wing.model, flow, u)?, lambda)?;
-        Some((FlutterRoot { speed: u, lambda, d_speed }, gap))
+    let root = wing.model.state_matrix(flow, u).and_then(|matrix| {
+        let (root, gap) = simple_root(&matrix, C64::new(0.0, f_hz * TAU))?;
+        let d_speed = root.first(&root::state_matrix_speed_derivative(&wing.model, flow, u)?);
+        Some(FlutterRoot { speed: u, matrix, root, gap, d_speed })
     });
     let before = nonsmooth.len();
     match &root {
         None => nonsmooth.push("flutter: the critical root is not a simple eigenvalue of the state matrix".into()),
-        Some((r, gap)) => {
-            if *gap <= CROSSING_SEPARATION * r.lambda.norm() {
-                nonsmooth.push(format!("flutter: another root within {gap:.3e} 1/s of the critical one"));
+        Some(r) => {
+            if r.gap <= CROSSING_SEPARATION * r.root.lambda.norm() {
+                nonsmooth.push(format!("flutter: another root within {:.3e} 1/s of the critical one", r.gap));
             }
-            let slope = u * r.d_speed.re / r.lambda.norm();
+            let slope = u * r.d_speed.re / r.root.lambda.norm();
             if slope < MIN_CROSSING_SLOPE {
                 nonsmooth.push(format!("flutter: the critical root crosses with slope U ∂Re λ/∂U / |λ| = {slope:.2e} (tangent: a hump appearing)"));
             }
         }
     }
-    root.filter(|_| nonsmooth.len() == before).map(|(r, _)| r)
+    root.filter(|_| nonsmooth.len() == before)
 }
 
 /// The sweep dataset's gradient columns, in [`Gradients::row`] order: for each parameter

@@ -1,11 +1,12 @@
-//! Sensitivities of one simple eigenvalue (theory.md §G1): the exact speed derivative of the
-//! state matrix, the first-order eigenvalue perturbation `∂λ = uᵀ(∂A)v / (uᵀv)` from the right
-//! and left eigenvectors, and the choice of the eigenvalue that continues a given one.
+//! Sensitivities of one simple eigenvalue (theory.md §G1, §G6): the exact speed derivative of
+//! the state matrix, the first- and second-order eigenvalue perturbation from the right and left
+//! eigenvectors (`∂λ = uᵀ(∂A)v / (uᵀv)`), and the choice of the eigenvalue that continues a
+//! given one.
 
 use crate::eig;
 use crate::flutter::eigen::{complexify, C64};
 use crate::flutter::{Flow, ModalModel};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// `∂A/∂U` at speed `u ≠ 0`, exact: `A(U) = A_0 + U A_1 + U² A_2` (§F1, §F4: every entry of
 /// the SQU and lag-state matrices is a polynomial of degree ≤ 2 in `U`), so
@@ -17,18 +18,55 @@ pub(crate) fn state_matrix_speed_derivative(model: &ModalModel, flow: Flow, u: f
     Some((&plus - &minus) / (2.0 * u) + (&plus + &minus - zero * 2.0) / u)
 }
 
-/// `∂λ/∂x = uᵀ (∂A/∂x) v / (uᵀ v)` for a simple eigenvalue `lambda` of the real matrix `a`,
-/// with `A v = λ v` and `Aᵀ u = λ u` (so `uᵀ A = λ uᵀ`, the left eigenvector; §G1). `None`
-/// when either vector cannot be found or `uᵀv` vanishes (a defective, i.e. non-simple, root).
-pub(crate) fn eigenvalue_derivative(a: &DMatrix<f64>, da: &DMatrix<f64>, lambda: C64) -> Option<C64> {
-    let v = eig::eigenvector(a, lambda)?;
-    let u = eig::eigenvector(&a.transpose(), lambda)?;
-    let den = u.transpose() * &v;
-    if den[(0, 0)].norm() <= 1e-8 * u.norm() * v.norm() {
-        return None;
+/// A simple eigenvalue `λ` of a real matrix `A` prepared for its derivatives along any
+/// `∂A` (theory.md §G1, §G6): the right and left eigenvectors `A v = λ v`, `Aᵀ u = λ u`, and
+/// the LU factors of the bordered matrix `[[A − λI, v], [uᵀ, 0]]`, nonsingular exactly when
+/// `λ` is simple, which gives the eigenvector derivative.
+pub(crate) struct SimpleRoot {
+    pub(crate) lambda: C64,
+    v: DVector<C64>,
+    u: DVector<C64>,
+    uv: C64,
+    bordered: nalgebra::LU<C64, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+impl SimpleRoot {
+    /// `lambda`, an eigenvalue of `a` whose eigenvector solver is `vectors`; `None` when either
+    /// vector cannot be found or `uᵀv` vanishes (a defective, i.e. non-simple, root).
+    pub(crate) fn new(a: &DMatrix<f64>, vectors: &eig::HessenbergVectors, lambda: C64) -> Option<SimpleRoot> {
+        let (v, u) = vectors.pair(lambda)?;
+        let u = u?;
+        let uv = u.dot(&v);
+        if uv.norm() <= 1e-8 * u.norm() * v.norm() {
+            return None;
+        }
+        let n = a.nrows();
+        let mut b = DMatrix::zeros(n + 1, n + 1);
+        b.view_mut((0, 0), (n, n)).copy_from(&(complexify(a) - DMatrix::from_diagonal_element(n, n, lambda)));
+        b.view_mut((0, n), (n, 1)).copy_from(&v);
+        b.view_mut((n, 0), (1, n)).copy_from(&u.transpose());
+        Some(SimpleRoot { lambda, v, u, uv, bordered: b.lu() })
     }
-    let num = u.transpose() * complexify(da) * &v;
-    Some(num[(0, 0)] / den[(0, 0)])
+
+    /// `∂λ = uᵀ(∂A)v / (uᵀv)` (§G1).
+    pub(crate) fn first(&self, da: &DMatrix<f64>) -> C64 {
+        self.u.dot(&(complexify(da) * &self.v)) / self.uv
+    }
+
+    /// The eigenvalue's second derivative along `∂A` with `∂²A = 0` (§G6): `2 uᵀ(∂A)v′/(uᵀv)`
+    /// with `(A − λI) v′ = −(∂A − ∂λ) v`, `uᵀv′ = 0`; `first` = [`SimpleRoot::first`]. It is
+    /// `Σ_k 2 (uᵀ∂A v_k)(u_kᵀ∂A v)/((λ − λ_k) uᵀv u_kᵀv_k)`: large where another root is near
+    /// relative to its coupling. NaN when the bordered system cannot be solved.
+    pub(crate) fn second(&self, da: &DMatrix<f64>, first: C64) -> C64 {
+        let n = self.v.len();
+        let dav = complexify(da) * &self.v;
+        let mut rhs = DVector::zeros(n + 1);
+        rhs.rows_mut(0, n).copy_from(&(&self.v * first - &dav));
+        match self.bordered.solve(&rhs) {
+            Some(x) => 2.0 * self.u.dot(&(complexify(da) * x.rows(0, n))) / self.uv,
+            None => C64::new(f64::NAN, f64::NAN),
+        }
+    }
 }
 
 /// The eigenvalue of `values` that continues `target`: the nearest one, accepted only when it
@@ -41,11 +79,6 @@ pub(crate) fn continuing(values: &[C64], target: C64) -> Option<(C64, f64)> {
     let gap = values.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, v)| (v - best).norm()).fold(f64::INFINITY, f64::min);
     let others = values.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, v)| (v - target).norm()).fold(f64::INFINITY, f64::min);
     (4.0 * near <= others).then_some((*best, gap))
-}
-
-/// Eigenvalues of a real matrix (barchain's capped Francis kernel), `None` if it fails.
-pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<C64>> {
-    eig::eigenvalues(a).ok()
 }
 
 /// The divergence pencil `K_s⁻¹ K_2^c` (§F2), whose largest positive real eigenvalue `ν` gives

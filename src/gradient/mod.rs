@@ -1,9 +1,11 @@
 //! Flutter-speed, flutter-frequency and divergence-speed gradients with respect to any numeric
 //! case field (theory.md §G): the implicit-function derivative of the critical root at the
-//! crossing, with `∂λ/∂U` exact from eigenvectors (§G1) and `∂λ/∂p` a central difference of the
-//! modal model's eigenvalue at fixed speed (§G2) along the exact mode derivatives (Nelson's
-//! method, §G5: no perturbed mode solve), checked by its one-sided halves (§G3); non-smooth
-//! points are flagged, never differentiated (§G4).
+//! crossing, `∂λ = uᵀ(∂A)v/(uᵀv)` from its eigenvectors for the speed (§G1) and for each
+//! parameter, with `∂A/∂p` from the modal model's first-order change (§G6: `diag dω²` and the
+//! strip operators bilinear in the exact mode derivatives of §G5) — no model rebuild and no
+//! perturbed eigen-solve. Smoothness at the step scale is checked by the roots' second-order
+//! term (§G6, the analytic form of §G3's one-sided differences); non-smooth points are flagged,
+//! never differentiated (§G4).
 
 mod model;
 mod parameter;

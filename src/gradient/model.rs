@@ -18,24 +18,24 @@ pub(super) enum ModelChange {
     /// The derivatives of the model's matrices, held in a model's shape (the lift deficiency and
     /// reference chord are unchanged; `structure.mass` and `aero.mass` are the base ones, so
     /// that the state matrix of this "model" is linear in the others, see [`Self::state_matrix`]).
-    Linear { derivative: ModalModel, d_aero_mass: DMatrix<f64> },
+    Linear { derivative: ModalModel, d_total_mass: DMatrix<f64> },
     /// The models at `p + h` and `p − h`, differenced.
     Moved(Box<[ModalModel; 2]>, f64),
 }
 
 impl ModelChange {
-    /// `∂A/∂p` of the state matrix `a = A(U)` of `base` (§G6). Linear: the lower block row of `A`
-    /// is `L = M⁻¹G` with `M = M_s − M_0` and `G` linear in `K_s, C_s, C_1, C_1^c, K_2^c`, so
+    /// `∂A/∂p` of the state matrix `a = A(U)` of `base` (§G6). Linear: the middle block row of
+    /// `A` is `L = M⁻¹G` with `M = M_s − M_0` and `G` linear in `K_s, C_s, C_1, C_1^c, K_2^c`, so
     /// `∂L = M⁻¹(∂G − ∂M L)`; `M⁻¹∂G` is that block row of the state matrix of the model whose
     /// matrices are the derivatives and whose mass is the base one. The identity and lag-state
     /// rows do not depend on `p`.
     pub(super) fn state_matrix(&self, base: &ModalModel, flow: Flow, u: f64, a: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         match self {
-            ModelChange::Linear { derivative, d_aero_mass } => {
+            ModelChange::Linear { derivative, d_total_mass } => {
                 let n = base.n_modes();
                 let lower = derivative.state_matrix(flow, u)?.rows(n, n).into_owned();
                 let minv = base.total_mass().try_inverse()?;
-                let correction = minv * (-d_aero_mass) * a.rows(n, n);
+                let correction = minv * d_total_mass * a.rows(n, n);
                 let mut da = DMatrix::zeros(a.nrows(), a.ncols());
                 da.rows_mut(n, n).copy_from(&(lower - correction));
                 Some(da)
@@ -82,11 +82,12 @@ impl<'a> Linearisation<'a> {
         } else {
             let sensitivity = match self.modes.get_or_insert_with(|| base.modes.sensitivity(&base.chain)) {
                 Ok(s) => s,
-                Err(e) => return Ok(Err(format!("the mode derivatives are singular ({e}; a repeated natural frequency, §G5)"))),
+                Err(_) => return Ok(Err("the Nelson system of the mode derivatives is singular (an exactly repeated natural frequency, §G5)".into())),
             };
             let d = sensitivity.derivative(&chains[0], &chains[1], h);
-            if let Some(r) = (0..d.omega_sq.len()).find(|&r| h * d.shapes.column(r).norm() > MODE_STEP * base.modes.shapes.column(r).norm()) {
-                return Ok(Err(format!("mode {} changes by more than {MODE_STEP:.0e} of itself over the step (a frequency nearly repeated or crossing the retained set, §G6)", base.modes.info[r].label)));
+            let outside = &d.shapes - &base.modes.shapes * &d.in_span;
+            if let Some(r) = (0..d.omega_sq.len()).find(|&r| h * outside.column(r).norm() > MODE_STEP * base.modes.shapes.column(r).norm()) {
+                return Ok(Err(format!("mode {} leaves the retained span by more than {MODE_STEP:.0e} of itself over the step (the retained set about to change, §G6)", base.modes.info[r].label)));
             }
             Some(d)
         };
@@ -104,7 +105,11 @@ impl<'a> Linearisation<'a> {
             let [plus, minus] = [0, 1].map(|i| {
                 let t = if i == 0 { h } else { -h };
                 let stepped = modes.as_ref().map_or_else(|| base.modes.clone(), |d| base.modes.stepped(d, t));
-                modal_model(&moved[i], &chains[i], &stepped, &scalings[i])
+                let model = modal_model(&moved[i], &chains[i], &stepped, &scalings[i]);
+                match &modes {
+                    Some(d) => congruent(&model, &(DMatrix::identity(d.in_span.nrows(), d.in_span.ncols()) - &d.in_span * t)),
+                    None => model,
+                }
             });
             return Ok(Ok(ModelChange::Moved(Box::new([plus, minus]), h)));
         }
@@ -120,20 +125,45 @@ impl<'a> Linearisation<'a> {
         let [m0, c1, c1c, c1c_squ, k2c] = aero.derivative(d_motion.as_ref(), d_coefficients.as_deref());
         let structure = structure_derivative(base, moved, modes.as_ref(), h);
         let model = &base.model;
+        let zero = DMatrix::zeros(model.n_modes(), model.n_modes());
+        let s = modes.as_ref().map_or_else(|| zero.clone(), |d| d.in_span.clone());
+        let moved_in_span = |x: &DMatrix<f64>, dx: &DMatrix<f64>| dx - s.transpose() * x - x * &s;
+        let d_total_mass = moved_in_span(&model.structure.mass, &zero) - moved_in_span(&model.aero.mass, &m0);
         let derivative = ModalModel::new(
-            structure,
+            ModalStructure {
+                stiffness: moved_in_span(&model.structure.stiffness, &structure.stiffness),
+                damping: moved_in_span(&model.structure.damping, &structure.damping),
+                ..structure
+            },
             ModalAero {
                 mass: model.aero.mass.clone(),
-                damping: c1,
-                circulatory_damping: c1c,
-                circulatory_damping_squ: c1c_squ,
-                circulatory_stiffness: k2c,
+                damping: moved_in_span(&model.aero.damping, &c1),
+                circulatory_damping: moved_in_span(&model.aero.circulatory_damping, &c1c),
+                circulatory_damping_squ: moved_in_span(&model.aero.circulatory_damping_squ, &c1c_squ),
+                circulatory_stiffness: moved_in_span(&model.aero.circulatory_stiffness, &k2c),
                 lift_deficiency: model.aero.lift_deficiency.clone(),
                 reference_chord_m: model.aero.reference_chord_m,
             },
         );
-        Ok(Ok(ModelChange::Linear { derivative, d_aero_mass: m0 }))
+        Ok(Ok(ModelChange::Linear { derivative, d_total_mass }))
     }
+}
+
+/// `model` in the basis `R T` of its modes `R` (a congruence of every matrix: `X → TᵀXT`).
+fn congruent(model: &ModalModel, t: &DMatrix<f64>) -> ModalModel {
+    let c = |x: &DMatrix<f64>| t.transpose() * x * t;
+    let (s, a) = (&model.structure, &model.aero);
+    ModalModel::new(
+        ModalStructure { mass: c(&s.mass), stiffness: c(&s.stiffness), damping: c(&s.damping), ..s.clone() },
+        ModalAero {
+            mass: c(&a.mass),
+            damping: c(&a.damping),
+            circulatory_damping: c(&a.circulatory_damping),
+            circulatory_damping_squ: c(&a.circulatory_damping_squ),
+            circulatory_stiffness: c(&a.circulatory_stiffness),
+            ..a.clone()
+        },
+    )
 }
 
 fn y_mid(chain: &BarChain) -> Vec<f64> {
@@ -160,5 +190,74 @@ fn structure_derivative(base: &WingModel, moved: &[Case; 2], modes: Option<&Mode
         mass: base.model.structure.mass.clone(),
         stiffness: diagonal(&|r| d_omega_sq[r]),
         damping: diagonal(&|r| 2.0 * (d_zeta * omega[r] + zeta * d_omega_sq[r] / (2.0 * omega[r]))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gradient::Parameter;
+
+    fn goland() -> WingModel {
+        let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml").as_ref()).unwrap();
+        WingModel::build(&case, StripTheory::Sst).unwrap()
+    }
+
+    #[test]
+    fn linear_change_equals_the_difference_of_the_models_at_p_plus_minus_h() {
+        // The analytic change (bilinear strip operators, diag dω², M⁻¹(∂G − ∂M L)) against the
+        // directional difference of whole modal models built at p ± h on the first-order modes
+        // (the route of §G5, O(h²) ≈ 1e-8), both in the basis transported out of the retained
+        // span: state matrix at 150 m/s and divergence pencil.
+        let wing = goland();
+        let mut lin = Linearisation::new(&wing, StripTheory::Sst);
+        let sensitivity = wing.modes.sensitivity(&wing.chain).unwrap();
+        for name in ["structure.EI", "structure.GJ", "structure.mass+structure.inertia", "structure.x_cg", "structure.x_ea", "density", "wing.sweep_deg"] {
+            let p = Parameter::parse(name, &wing.case).unwrap();
+            let h = p.step(&wing.case).unwrap();
+            let moved = [p.moved(&wing.case, h).unwrap(), p.moved(&wing.case, -h).unwrap()];
+            let change = lin.change(&moved, h).unwrap().unwrap();
+            assert!(matches!(change, ModelChange::Linear { .. }), "{name}: the analytic route");
+            let chains = [0, 1].map(|i| BarChain::from_case(&moved[i], moved[i].analysis.segments));
+            let d = sensitivity.derivative(&chains[0], &chains[1], h);
+            let models = [0, 1].map(|i| {
+                let scaling = Scaling::for_case(&moved[i], StripTheory::Sst, &y_mid(&chains[i])).unwrap();
+                let t = if i == 0 { h } else { -h };
+                let model = modal_model(&moved[i], &chains[i], &wing.modes.stepped(&d, t), &scaling);
+                // In the basis whose first-order change leaves the retained span (§G6).
+                congruent(&model, &(DMatrix::identity(3, 3) - &d.in_span * t))
+            });
+            let reference = ModelChange::Moved(Box::new(models), h);
+            let a = wing.model.state_matrix(Flow::Unsteady, 150.0).unwrap();
+            let pencil = crate::gradient::root::divergence_pencil(&wing.model).unwrap();
+            // Relative to the derivative, floored at 1e-3 of the matrix per unit relative change of
+            // the parameter's natural scale (the pencil does not depend on a mass scaling at all:
+            // ∂P = 0, and both sides are O(h²) ≈ 1e-8 of the matrix there).
+            let natural = h / crate::gradient::RELATIVE_STEP;
+            for (what, got, want, of) in [
+                ("∂A", change.state_matrix(&wing.model, Flow::Unsteady, 150.0, &a).unwrap(), reference.state_matrix(&wing.model, Flow::Unsteady, 150.0, &a).unwrap(), a.amax()),
+                ("∂P", change.pencil(&wing.model, &pencil).unwrap(), reference.pencil(&wing.model, &pencil).unwrap(), pencil.amax()),
+            ] {
+                let err = (&got - &want).amax() / want.amax().max(1e-3 * of / natural);
+                assert!(err < 1e-5, "{name} {what}: analytic vs difference of models {err:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn singular_mode_derivatives_are_a_reason_not_an_error() {
+        // An exactly zero pivot of the Nelson system (an exactly repeated frequency, §G5) gives a
+        // reason for `gradient_nonsmooth`, never an error that would end the analysis.
+        let wing = goland();
+        let mut lin = Linearisation { wing: &wing, theory: StripTheory::Sst, modes: Some(Err(ModeError::Singular)), aero: None };
+        let p = Parameter::parse("structure.GJ", &wing.case).unwrap();
+        let h = p.step(&wing.case).unwrap();
+        let moved = [p.moved(&wing.case, h).unwrap(), p.moved(&wing.case, -h).unwrap()];
+        let why = lin.change(&moved, h).expect("no error").err().expect("a reason");
+        assert!(why.contains("singular"), "{why}");
+        // Density does not move the modes: its change needs no mode derivative.
+        let p = Parameter::parse("density", &wing.case).unwrap();
+        let h = p.step(&wing.case).unwrap();
+        assert!(lin.change(&[p.moved(&wing.case, h).unwrap(), p.moved(&wing.case, -h).unwrap()], h).unwrap().is_ok());
     }
 }

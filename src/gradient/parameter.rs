@@ -4,9 +4,10 @@
 use crate::case::Case;
 use crate::Error;
 
-/// Relative step of the model differences (§G3): `h = 1e-4` of the field's natural scale: the
-/// central difference's truncation `h² f‴/6` and its rounding `ε_λ/h` (the perturbed models
-/// share the base modes, continued along their derivatives, §G5) are both ≈1e-8 relative.
+/// Relative step `h = 1e-4` of the field's natural scale (§G3, §G6): the scale of the
+/// smoothness check (the second-order term at `h`), of the strip data's central differences and
+/// of the models differenced where the lift deficiency, chord or strips move — truncation
+/// `h² f‴/6` and rounding `ε/h` both ≈1e-8 relative.
 pub const RELATIVE_STEP: f64 = 1e-4;
 
 /// One parameter of a gradient.

@@ -86,3 +86,50 @@ pub(crate) fn continuing(values: &[C64], target: C64) -> Option<(C64, f64)> {
 pub(crate) fn divergence_pencil(model: &ModalModel) -> Option<DMatrix<f64>> {
     Some(model.structure.stiffness.clone().try_inverse()? * &model.aero.circulatory_stiffness)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn root_of(a: &DMatrix<f64>, target: C64) -> SimpleRoot {
+        let (values, vectors) = eig::eigenvalues_and_vectors(a).unwrap();
+        let (lambda, _) = continuing(&values, target).unwrap();
+        SimpleRoot::new(a, &vectors, lambda).unwrap()
+    }
+
+    #[test]
+    fn second_derivative_of_a_near_pair_equals_the_closed_form() {
+        // A = diag(1, 1 + g), ∂A couples the two: λ(t) = 1 + g/2 − √(g²/4 + t²) exactly, so
+        // λ′ = 0 and λ″ = −2/g — large as the other root comes near (the §G6 smoothness check).
+        for g in [1e-3, 1.0, 10.0] {
+            let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.0 + g]);
+            let da = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 1.0, 0.0]);
+            let r = root_of(&a, C64::new(1.0, 0.0));
+            let first = r.first(&da);
+            let second = r.second(&da, first);
+            assert!(first.norm() < 1e-9, "g = {g}: λ′ = {first}");
+            assert!((second - C64::new(-2.0 / g, 0.0)).norm() < 1e-9 * (2.0 / g), "g = {g}: λ″ = {second}");
+        }
+    }
+
+    #[test]
+    fn first_and_second_derivatives_equal_differences_of_the_eigenvalues() {
+        // A complex root of a non-normal real 6×6 matrix along a rough ∂A, against central
+        // differences of its eigenvalues at A ± t∂A (t = 1e-4, errors O(t²) and O(t²)).
+        let rough = |i: usize| ((i * 7 + 3) as f64 * 0.61).sin();
+        let a = DMatrix::from_fn(6, 6, |i, j| rough(6 * i + j) + if i == j { i as f64 } else { 0.0 });
+        let da = DMatrix::from_fn(6, 6, |i, j| rough(36 + 6 * i + j));
+        let (values, _) = eig::eigenvalues_and_vectors(&a).unwrap();
+        let lambda = *values.iter().find(|v| v.im > 0.1).expect("a complex root");
+        let r = root_of(&a, lambda);
+        let t = 1e-4;
+        let at = |s: f64| continuing(&eig::eigenvalues(&(&a + &da * s)).unwrap(), lambda).unwrap().0;
+        let (plus, minus) = (at(t), at(-t));
+        let first = r.first(&da);
+        let second = r.second(&da, first);
+        let fd_first = (plus - minus) / (2.0 * t);
+        let fd_second = (plus + minus - lambda * 2.0) / (t * t);
+        assert!((first - fd_first).norm() < 1e-6 * first.norm().max(1.0), "{first} vs {fd_first}");
+        assert!((second - fd_second).norm() < 1e-4 * second.norm().max(1.0), "{second} vs {fd_second}");
+    }
+}

@@ -48,35 +48,49 @@ impl BandLu {
             lu.pivots[k] = p;
             if p != k {
                 for j in k..=right {
-                        let (a, b) = (lu.get(k, j), lu.get(p, j));
+                    let (a, b) = (lu.get(k, j), lu.get(p, j));
                     *lu.at(k, j) = b;
                     *lu.at(p, j) = a;
                 }
             }
-            for i in k + 1..=last {
-                let l = lu.get(i, k) / pivot;
-                *lu.at(i, k) = l;
-                for j in k + 1..=right {
-                    let u = lu.get(k, j);
-                    *lu.at(i, j) -= l * u;
+            // Column by column (each a contiguous slice of the band storage): the multipliers
+            // `l_i = a_ik / a_kk` in column k, then `a_ij −= l_i a_kj` down each column j > k.
+            let rows = 2 * B + 1..2 * B + 1 + last - k;
+            let mut multipliers = [0.0; B];
+            for (m, a) in multipliers.iter_mut().zip(&mut lu.cols[k][rows.clone()]) {
+                *a /= pivot;
+                *m = *a;
+            }
+            for j in k + 1..=right {
+                let column = &mut lu.cols[j];
+                let u = column[k + 2 * B - j];
+                for (a, m) in column[k + 1 + 2 * B - j..=last + 2 * B - j].iter_mut().zip(&multipliers) {
+                    *a -= m * u;
                 }
             }
         }
         Ok(lu)
     }
 
-    /// Solve `A x = b` in place.
+    /// Solve `A x = b` in place (column-oriented, as LAPACK's `gbtrs`).
     fn solve(&self, x: &mut [f64]) {
         let size = x.len();
         for k in 0..size {
             x.swap(k, self.pivots[k]);
-            for i in k + 1..(k + B + 1).min(size) {
-                x[i] -= self.get(i, k) * x[k];
+            let below = (k + B).min(size - 1) - k;
+            let xk = x[k];
+            for (xi, l) in x[k + 1..=k + below].iter_mut().zip(&self.cols[k][2 * B + 1..]) {
+                *xi -= l * xk;
             }
         }
         for k in (0..size).rev() {
-            let upper: f64 = (k + 1..(k + 2 * B + 1).min(size)).map(|j| self.get(k, j) * x[j]).sum();
-            x[k] = (x[k] - upper) / self.get(k, k);
+            let column = &self.cols[k];
+            x[k] /= column[2 * B];
+            let xk = x[k];
+            let top = k.saturating_sub(2 * B);
+            for (xi, u) in x[top..k].iter_mut().zip(&column[top + 2 * B - k..2 * B]) {
+                *xi -= u * xk;
+            }
         }
     }
 }
@@ -150,6 +164,8 @@ pub struct ModeDerivative {
     pub omega_sq: Vec<f64>,
     /// `dχ/dp` (columns, rows as [`Modes::shapes`]), for the normalisation `χᵀMχ = 1`.
     pub shapes: DMatrix<f64>,
+    /// `S = Rᵀ M dR`: the part of the shapes' change inside the retained span (theory.md §G6).
+    pub in_span: DMatrix<f64>,
 }
 
 /// One mode prepared for Nelson's method: `ω²`, its shape, `Mχ` (bar-angle coordinates), the
@@ -220,11 +236,20 @@ impl ModeSensitivity {
         let n = self.chain.len();
         let mut shapes = DMatrix::zeros(2 * n, self.modes.len());
         let mut omega_sq = Vec::with_capacity(self.modes.len());
+        // Only the data that move are differenced (the others' differences are exactly zero).
+        let pairs = || plus.segments.iter().zip(&minus.segments);
+        let mass_moves = plus.bodies != minus.bodies || pairs().any(|(a, b)| (a.length, a.mass, a.inertia, a.x_cg) != (b.length, b.mass, b.inertia, b.x_cg));
+        let springs_move = pairs().any(|(a, b)| (a.bending_spring, a.torsion_spring) != (b.bending_spring, b.torsion_spring));
         for (c, mode) in self.modes.iter().enumerate() {
             let x = &mode.shape;
-            let (plus_mx, minus_mx) = (mass_times(plus, x), mass_times(minus, x));
-            let dmx: Vec<f64> = plus_mx.iter().zip(&minus_mx).map(|(a, b)| (a - b) / (2.0 * h)).collect();
-            let (dkx, xdkx) = stiffness_derivative_times(plus, minus, h, x);
+            let dmx: Vec<f64> = match mass_moves {
+                true => mass_times(plus, x).iter().zip(&mass_times(minus, x)).map(|(a, b)| (a - b) / (2.0 * h)).collect(),
+                false => vec![0.0; 2 * n],
+            };
+            let (dkx, xdkx) = match springs_move {
+                true => stiffness_derivative_times(plus, minus, h, x),
+                false => (vec![0.0; 2 * n], 0.0),
+            };
             let xdmx = dot(x, &dmx);
             let d_omega_sq = xdkx - mode.omega_sq * xdmx;
             let f: Vec<f64> = (0..2 * n).map(|i| -(dkx[i] - mode.omega_sq * dmx[i] - d_omega_sq * mode.mass_shape[i])).collect();
@@ -238,7 +263,8 @@ impl ModeSensitivity {
             }
             omega_sq.push(d_omega_sq);
         }
-        ModeDerivative { omega_sq, shapes }
+        let in_span = DMatrix::from_fn(self.modes.len(), self.modes.len(), |r, c| dot(&self.modes[r].mass_shape, shapes.column(c).as_slice()));
+        ModeDerivative { omega_sq, shapes, in_span }
     }
 }
 

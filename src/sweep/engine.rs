@@ -258,7 +258,7 @@ impl<'a> Evaluator<'a> {
         }
         if !self.gradients.is_empty() {
             let started = Instant::now();
-            let gradients = self.gradients(index, &point);
+            let gradients = self.gradients(index, &point, model);
             PhaseTimes::add(&self.times.gradient_ns, started);
             let gradients = gradients?;
             row.gradients = gradients.row();
@@ -275,14 +275,13 @@ impl<'a> Evaluator<'a> {
         Ok(row)
     }
 
-    /// The spec's gradients of design `index` at its critical `point` (§G), on the same modes
-    /// and scaling the row was computed with.
-    fn gradients(&self, index: usize, point: &CriticalPoint) -> Result<Gradients, SweepError> {
+    /// The spec's gradients of design `index` at its critical `point` (§G), on the same modes,
+    /// scaling and `model` the row was computed with.
+    fn gradients(&self, index: usize, point: &CriticalPoint, model: &ModalModel) -> Result<Gradients, SweepError> {
         let case = design_case(&self.base, self.designs, index)?;
         let (structure, scaling) = self.parts(index, &case)?;
         let (chain, modes) = (structure.0.clone(), structure.1.clone());
-        let model = modal_model(&case, &chain, &modes, &scaling);
-        let wing = WingModel { case, chain, modes, scaling: (*scaling).clone(), model };
+        let wing = WingModel { case, chain, modes, scaling: (*scaling).clone(), model: model.clone() };
         gradients_at(&wing, self.theory, self.flow(), point, &self.gradients).map_err(|e| design_error(index, e))
     }
 

@@ -11,10 +11,10 @@ pub mod vlm;
 
 pub use deficiency::LiftDeficiency;
 pub use operators::ModalAero;
-pub(crate) use operators::{AeroSensitivity, StripCoefficients};
+pub(crate) use operators::{AeroSensitivity, StripCoefficients, OPERATORS};
 pub use scaling::{matched_edge_factor, Planform3d, Scaling, StripTheory};
 pub use strip::modal_aero;
-pub(crate) use strip::{motions, strip_coefficients, OPERATORS};
+pub(crate) use strip::{motions, strip_coefficients};
 
 /// Errors of the aerodynamic model.
 #[derive(Debug, thiserror::Error)]

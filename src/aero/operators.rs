@@ -31,9 +31,12 @@ pub struct ModalAero {
     pub reference_chord_m: f64,
 }
 
-/// Per-strip coefficients of the five operators (`M_0`, `C_1`, `C_1^c`, `C_1^c` SQU, `K_2^c`):
-/// `W[k][a][b]` over the strip motions `(ζ, φ, θ)` (see [`super::strip_coefficients`]).
-pub(crate) type StripCoefficients = [[[f64; 3]; 3]; super::OPERATORS];
+/// Number of modal operators, in this order: `M_0`, `C_1`, `C_1^c`, `C_1^c` (SQU), `K_2^c`.
+pub(crate) const OPERATORS: usize = 5;
+
+/// Per-strip coefficients of the [`OPERATORS`] operators: `W[k][a][b]` over the strip motions
+/// `(ζ, φ, θ)` (read off the strip theory at unit motions).
+pub(crate) type StripCoefficients = [[[f64; 3]; 3]; OPERATORS];
 
 /// The first-order change of a wing's modal operators (theory.md §G6). Every operator is
 /// `X = Σ_i Z_iᵀ W_i Z_i` over the strips, with `Z_i` the strip motions `(ζ, φ, θ)` of the
@@ -61,10 +64,10 @@ impl AeroSensitivity {
     /// Prepared from the base strip coefficients and the strip motions of the base modes.
     pub(crate) fn new(coefficients: &[StripCoefficients], motion: DMatrix<f64>) -> AeroSensitivity {
         let nr = motion.ncols();
-        let mut weighted = DMatrix::zeros(motion.nrows(), 2 * super::OPERATORS * nr);
-        for k in 0..super::OPERATORS {
+        let mut weighted = DMatrix::zeros(motion.nrows(), 2 * OPERATORS * nr);
+        for k in 0..OPERATORS {
             block_product(coefficients, k, false, &motion, &mut weighted, k * nr);
-            block_product(coefficients, k, true, &motion, &mut weighted, (super::OPERATORS + k) * nr);
+            block_product(coefficients, k, true, &motion, &mut weighted, (OPERATORS + k) * nr);
         }
         AeroSensitivity { motion, weighted }
     }
@@ -72,13 +75,13 @@ impl AeroSensitivity {
     /// The derivatives of the five operators for a change `d_motion` of the strip motions
     /// (`None`: the modes do not move) and `d_coefficients` of the strip coefficients (`None`:
     /// the strip data do not change), both per unit parameter.
-    pub(crate) fn derivative(&self, d_motion: Option<&DMatrix<f64>>, d_coefficients: Option<&[StripCoefficients]>) -> [DMatrix<f64>; super::OPERATORS] {
+    pub(crate) fn derivative(&self, d_motion: Option<&DMatrix<f64>>, d_coefficients: Option<&[StripCoefficients]>) -> [DMatrix<f64>; OPERATORS] {
         let nr = self.motion.ncols();
-        let mut out: [DMatrix<f64>; super::OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
+        let mut out: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
         if let Some(dz) = d_motion {
             let p = dz.tr_mul(&self.weighted);
             for (k, d) in out.iter_mut().enumerate() {
-                *d += p.columns(k * nr, nr) + p.columns((super::OPERATORS + k) * nr, nr).transpose();
+                *d += p.columns(k * nr, nr) + p.columns((OPERATORS + k) * nr, nr).transpose();
             }
         }
         if let Some(dc) = d_coefficients {

@@ -2,7 +2,7 @@
 //! power of `U` and by circulatory / non-circulatory part (§F1).
 
 use super::scaling::Scaling;
-use super::ModalAero;
+use super::{ModalAero, OPERATORS};
 use crate::case::Case;
 use crate::structure::{BarChain, Modes};
 use nalgebra::DMatrix;
@@ -63,9 +63,6 @@ fn strips<'a>(case: &'a Case, chain: &'a BarChain, scaling: &'a Scaling) -> impl
         tan,
     })
 }
-
-/// Number of modal operators of [`entries`]: `M_0`, `C_1`, `C_1^c`, `C_1^c` (SQU), `K_2^c`.
-pub(crate) const OPERATORS: usize = 5;
 
 /// One strip's contribution to entry `(r, s)` of the five operators, in [`OPERATORS`] order, for
 /// the motion `a = (ζ, φ, θ)` of mode `r` (the virtual work) and `b` of mode `s`: bilinear in

@@ -1,25 +1,18 @@
-//! The O(n) mode solver of §S4: joint variables `(w_i, θ_i)` interleaved, in which the mass
-//! matrix is banded and the stiffness pentadiagonal (half-bandwidth 4), solved by subspace
-//! iteration with a banded Cholesky factor of `K` and Rayleigh–Ritz on a small block.
+//! The banded pencil of §S4: joint variables `(w_i, θ_i)` interleaved, in which the mass
+//! matrix is banded and the stiffness pentadiagonal (half-bandwidth 4), with its band kernels.
 
 use super::{BarChain, ModeError};
-use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Half-bandwidth of the interleaved pencil: `w_i` couples to `w_{i−2}` through the bending
 /// springs (index distance 4).
 pub(super) const HALF_BAND: usize = 4;
-/// Subspace-iteration cap.
-const MAX_ITERATIONS: usize = 500;
-/// Relative change of the retained eigenvalues that ends the iteration.
-const TOLERANCE: f64 = 1e-12;
-
 /// Symmetric band matrix, lower band stored by rows: `band[i][d] = A[i][i−d]`.
 pub(super) struct Band {
     pub(super) band: Vec<[f64; HALF_BAND + 1]>,
 }
 
 impl Band {
-    fn zeros(size: usize) -> Band {
+    pub(super) fn zeros(size: usize) -> Band {
         Band { band: vec![[0.0; HALF_BAND + 1]; size] }
     }
 
@@ -48,7 +41,7 @@ impl Band {
     }
 
     /// In-place banded Cholesky `A = LLᵀ`; fails when `A` is not positive definite.
-    fn cholesky(mut self) -> Result<Band, ModeError> {
+    pub(super) fn cholesky(mut self) -> Result<Band, ModeError> {
         let n = self.band.len();
         for i in 0..n {
             for d in (0..HALF_BAND.min(i) + 1).rev() {
@@ -73,7 +66,7 @@ impl Band {
     /// `Y = A X` for a block `X` of `b` columns stored by rows (`x[i b + c] = X[i][c]`, and
     /// `y` alike): each column gets exactly the operations of [`Band::mul`], in the same order;
     /// row by row, the columns are adjacent, so they run in SIMD lanes.
-    fn mul_rows(&self, x: &[f64], y: &mut [f64], b: usize) {
+    pub(super) fn mul_rows(&self, x: &[f64], y: &mut [f64], b: usize) {
         match b {
             5 => self.mul_rows_fixed::<5>(x, y, b),
             9 => self.mul_rows_fixed::<9>(x, y, b),
@@ -104,7 +97,7 @@ impl Band {
     /// Solve `LLᵀ X = B` in place with this Cholesky factor for a block stored by rows (as in
     /// [`Band::mul_rows`]): per column the substitutions of a single right-hand side, in the
     /// same order, the columns side by side.
-    fn solve_rows(&self, x: &mut [f64], b: usize) {
+    pub(super) fn solve_rows(&self, x: &mut [f64], b: usize) {
         match b {
             5 => self.solve_rows_fixed::<5>(x, b),
             9 => self.solve_rows_fixed::<9>(x, b),
@@ -136,11 +129,6 @@ impl Band {
             xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
         }
     }
-}
-
-/// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
-fn by_rows(x: &DMatrix<f64>) -> Vec<f64> {
-    x.transpose().as_slice().to_vec()
 }
 
 /// Interleaved index of `w_i` and `θ_i`.
@@ -190,7 +178,7 @@ pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
 
 /// `G x = S^{1/2} D x`: each spring's √stiffness × its deformation, for interleaved joint
 /// variables `x` (§S2, §S4).
-fn spring_deformations(chain: &BarChain, x: &[f64], out: &mut [f64]) {
+pub(super) fn spring_deformations(chain: &BarChain, x: &[f64], out: &mut [f64]) {
     let (mut w_prev, mut phi_prev, mut theta_prev) = (0.0, 0.0, 0.0);
     for (i, s) in chain.segments.iter().enumerate() {
         let phi = (x[w(i)] - w_prev) / s.length;
@@ -200,139 +188,3 @@ fn spring_deformations(chain: &BarChain, x: &[f64], out: &mut [f64]) {
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR applied twice
-/// (`G = XᵀMX = LLᵀ`, `X ← X L⁻ᵀ`), falling back to classical Gram–Schmidt with
-/// re-orthogonalisation when `G` is numerically singular (the first step, where `K⁻¹`
-/// amplifies every column towards the lowest mode).
-fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band) {
-    for _pass in 0..2 {
-        let mx = band_times(m, x);
-        let gram = x.tr_mul(&mx);
-        let gram = (&gram + gram.transpose()) * 0.5;
-        let factor = gram.cholesky().map(|c| c.l());
-        let well_conditioned = factor.as_ref().is_some_and(|l| {
-            let d = l.diagonal();
-            d.min() > 1e-6 * d.max()
-        });
-        match factor.filter(|_| well_conditioned) {
-            Some(l) => match l.try_inverse() {
-                // X ← X L⁻ᵀ with the small inverse formed once (a block × block matrix).
-                Some(linv) => *x = &*x * linv.transpose(),
-                None => return gram_schmidt(x, m),
-            },
-            None => return gram_schmidt(x, m),
-        }
-    }
-}
-
-/// `M X` column by column.
-fn band_times(m: &Band, x: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut out = vec![0.0; x.len()];
-    m.mul_rows(&by_rows(x), &mut out, x.ncols());
-    DMatrix::from_row_slice(x.nrows(), x.ncols(), &out)
-}
-
-/// Classical Gram–Schmidt in the `M` inner product, each column twice; a column that
-/// collapses is replaced by a deterministic rough shape.
-fn gram_schmidt(x: &mut DMatrix<f64>, m: &Band) {
-    let size = x.nrows();
-    let mut mx = DMatrix::zeros(size, x.ncols());
-    let mut scratch = vec![0.0; size];
-    for c in 0..x.ncols() {
-        for attempt in 0..3 {
-            for _pass in 0..2 {
-                for prev in 0..c {
-                    let proj = x.column(c).dot(&mx.column(prev));
-                    let update = x.column(prev) * proj;
-                    let mut col = x.column_mut(c);
-                    col -= update;
-                }
-            }
-            m.mul(x.column(c).as_slice(), &mut scratch);
-            let norm = dot(x.column(c).as_slice(), &scratch).max(0.0).sqrt();
-            if norm > 1e-300 && norm.is_finite() {
-                x.column_mut(c).iter_mut().for_each(|v| *v /= norm);
-                mx.column_mut(c).iter_mut().zip(&scratch).for_each(|(d, v)| *d = v / norm);
-                break;
-            }
-            for r in 0..size {
-                x[(r, c)] = (((r + 1) * (c + 7 + attempt)) as f64).sin();
-            }
-        }
-    }
-}
-
-/// Lowest `count` modes by subspace iteration: `(ω² ascending, mass-normalised χ = (φ, θ))`.
-pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
-    let n = chain.len();
-    let size = 2 * n;
-    let block = (count + 2).max(count * 3 / 2).min(size);
-    let (k, m) = assemble(chain);
-    let factor = Band { band: k.band.clone() }.cholesky()?;
-    // Start from the uniform clamped wing's shapes, alternating bending (w) and torsion (θ)
-    // and ordered by wavenumber (§S5), plus a small rough part so no mode is missed: most of
-    // the lowest modes are close to one of them, which saves subspace iterations.
-    let mut x = DMatrix::from_fn(size, block, |r, c| {
-        let eta = (r / 2 + 1) as f64 / n as f64;
-        let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
-        let rough = 1e-3 * (((r + 1) * (c + 1)) as f64 * 0.37).sin();
-        let bending_column = c % 2 == 0;
-        let smooth = match (bending_column, r % 2 == 0) {
-            (true, true) => 1.0 - wave.cos(),
-            (false, false) => wave.sin(),
-            _ => 0.0,
-        };
-        smooth + rough
-    });
-    let mut previous = vec![f64::INFINITY; count];
-    let mut y = vec![0.0; size * block];
-    for _ in 0..MAX_ITERATIONS {
-        // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
-        m.mul_rows(&by_rows(&x), &mut y, block);
-        factor.solve_rows(&mut y, block);
-        x = DMatrix::from_row_slice(size, block, &y);
-        m_orthonormalise(&mut x, &m);
-        // YᵀKY = (GY)ᵀ(GY) from the spring deformations: summing squares avoids the
-        // cancellation of xᵀKx with the huge entries of K in joint variables (§S4 conditioning).
-        let mut strains = DMatrix::zeros(size, block);
-        for c in 0..block {
-            spring_deformations(chain, x.column(c).as_slice(), strains.column_mut(c).as_mut_slice());
-        }
-        let kr = strains.tr_mul(&strains);
-        let (values, vectors) = symmetric_eigen_ascending(kr)?;
-        x = &x * vectors;
-        let converged = values.iter().zip(&previous).all(|(v, p)| (v - p).abs() <= TOLERANCE * v.abs());
-        previous.copy_from_slice(&values[..count]);
-        if converged {
-            let mut shapes = DMatrix::zeros(size, count);
-            for c in 0..count {
-                let mut inboard = 0.0;
-                for i in 0..n {
-                    let wi = x[(w(i), c)];
-                    shapes[(i, c)] = (wi - inboard) / chain.segments[i].length;
-                    shapes[(n + i, c)] = x[(th(i), c)];
-                    inboard = wi;
-                }
-            }
-            return Ok((values[..count].to_vec(), shapes));
-        }
-    }
-    Err(ModeError::NotConverged { solver: "banded subspace iteration", iterations: MAX_ITERATIONS })
-}
-
-/// Eigenpairs of a small symmetric matrix, ascending.
-fn symmetric_eigen_ascending(a: DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
-    let a = (&a + a.transpose()) * 0.5;
-    let eig = SymmetricEigen::try_new(a, f64::EPSILON, 10_000)
-        .ok_or(ModeError::NotConverged { solver: "Rayleigh–Ritz", iterations: 10_000 })?;
-    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let values = order.iter().map(|&i| eig.eigenvalues[i]).collect();
-    let v = &eig.eigenvectors;
-    let sorted = DMatrix::from_fn(v.nrows(), v.ncols(), |r, c| v[(r, order[c])]);
-    Ok((values, sorted))
-}

@@ -2,12 +2,14 @@
 //! uniform-beam references (§S5).
 
 pub mod analytic;
+mod band_lu;
 mod banded;
 mod chain;
 mod dense;
 mod derivative;
 mod modal;
 mod nearby;
+mod subspace;
 
 pub use chain::{BarChain, JointBody, Segment};
 pub use derivative::{ModeDerivative, ModeSensitivity};
@@ -70,7 +72,7 @@ impl Modes {
     /// Extract the lowest `count` modes (§S4).
     pub fn compute(chain: &BarChain, count: usize, solver: ModeSolver) -> Result<Modes, ModeError> {
         let (omega_sq, shapes) = match solver {
-            ModeSolver::Banded => banded::lowest_modes(chain, count)?,
+            ModeSolver::Banded => subspace::lowest_modes(chain, count)?,
             ModeSolver::Dense => dense::lowest_modes(chain, count)?,
         };
         Ok(Modes::labelled(chain, &omega_sq, shapes))

@@ -1,0 +1,153 @@
+//! The O(n) mode solver of §S4 on the banded pencil of [`super::banded`]: subspace iteration
+//! with a banded Cholesky factor of `K` and Rayleigh–Ritz on a small block.
+
+use super::banded::{assemble, spring_deformations, th, w, Band};
+use super::{BarChain, ModeError};
+use nalgebra::{DMatrix, SymmetricEigen};
+
+/// Subspace-iteration cap.
+const MAX_ITERATIONS: usize = 500;
+/// Relative change of the retained eigenvalues that ends the iteration.
+const TOLERANCE: f64 = 1e-12;
+
+/// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
+fn by_rows(x: &DMatrix<f64>) -> Vec<f64> {
+    x.transpose().as_slice().to_vec()
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR applied twice
+/// (`G = XᵀMX = LLᵀ`, `X ← X L⁻ᵀ`), falling back to classical Gram–Schmidt with
+/// re-orthogonalisation when `G` is numerically singular (the first step, where `K⁻¹`
+/// amplifies every column towards the lowest mode).
+fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band) {
+    for _pass in 0..2 {
+        let mx = band_times(m, x);
+        let gram = x.tr_mul(&mx);
+        let gram = (&gram + gram.transpose()) * 0.5;
+        let factor = gram.cholesky().map(|c| c.l());
+        let well_conditioned = factor.as_ref().is_some_and(|l| {
+            let d = l.diagonal();
+            d.min() > 1e-6 * d.max()
+        });
+        match factor.filter(|_| well_conditioned) {
+            Some(l) => match l.try_inverse() {
+                // X ← X L⁻ᵀ with the small inverse formed once (a block × block matrix).
+                Some(linv) => *x = &*x * linv.transpose(),
+                None => return gram_schmidt(x, m),
+            },
+            None => return gram_schmidt(x, m),
+        }
+    }
+}
+
+/// `M X` column by column.
+fn band_times(m: &Band, x: &DMatrix<f64>) -> DMatrix<f64> {
+    let mut out = vec![0.0; x.len()];
+    m.mul_rows(&by_rows(x), &mut out, x.ncols());
+    DMatrix::from_row_slice(x.nrows(), x.ncols(), &out)
+}
+
+/// Classical Gram–Schmidt in the `M` inner product, each column twice; a column that
+/// collapses is replaced by a deterministic rough shape.
+fn gram_schmidt(x: &mut DMatrix<f64>, m: &Band) {
+    let size = x.nrows();
+    let mut mx = DMatrix::zeros(size, x.ncols());
+    let mut scratch = vec![0.0; size];
+    for c in 0..x.ncols() {
+        for attempt in 0..3 {
+            for _pass in 0..2 {
+                for prev in 0..c {
+                    let proj = x.column(c).dot(&mx.column(prev));
+                    let update = x.column(prev) * proj;
+                    let mut col = x.column_mut(c);
+                    col -= update;
+                }
+            }
+            m.mul(x.column(c).as_slice(), &mut scratch);
+            let norm = dot(x.column(c).as_slice(), &scratch).max(0.0).sqrt();
+            if norm > 1e-300 && norm.is_finite() {
+                x.column_mut(c).iter_mut().for_each(|v| *v /= norm);
+                mx.column_mut(c).iter_mut().zip(&scratch).for_each(|(d, v)| *d = v / norm);
+                break;
+            }
+            for r in 0..size {
+                x[(r, c)] = (((r + 1) * (c + 7 + attempt)) as f64).sin();
+            }
+        }
+    }
+}
+
+/// Lowest `count` modes by subspace iteration: `(ω² ascending, mass-normalised χ = (φ, θ))`.
+pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+    let n = chain.len();
+    let size = 2 * n;
+    let block = (count + 2).max(count * 3 / 2).min(size);
+    let (k, m) = assemble(chain);
+    let factor = Band { band: k.band.clone() }.cholesky()?;
+    // Start from the uniform clamped wing's shapes, alternating bending (w) and torsion (θ)
+    // and ordered by wavenumber (§S5), plus a small rough part so no mode is missed: most of
+    // the lowest modes are close to one of them, which saves subspace iterations.
+    let mut x = DMatrix::from_fn(size, block, |r, c| {
+        let eta = (r / 2 + 1) as f64 / n as f64;
+        let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
+        let rough = 1e-3 * (((r + 1) * (c + 1)) as f64 * 0.37).sin();
+        let bending_column = c % 2 == 0;
+        let smooth = match (bending_column, r % 2 == 0) {
+            (true, true) => 1.0 - wave.cos(),
+            (false, false) => wave.sin(),
+            _ => 0.0,
+        };
+        smooth + rough
+    });
+    let mut previous = vec![f64::INFINITY; count];
+    let mut y = vec![0.0; size * block];
+    for _ in 0..MAX_ITERATIONS {
+        // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
+        m.mul_rows(&by_rows(&x), &mut y, block);
+        factor.solve_rows(&mut y, block);
+        x = DMatrix::from_row_slice(size, block, &y);
+        m_orthonormalise(&mut x, &m);
+        // YᵀKY = (GY)ᵀ(GY) from the spring deformations: summing squares avoids the
+        // cancellation of xᵀKx with the huge entries of K in joint variables (§S4 conditioning).
+        let mut strains = DMatrix::zeros(size, block);
+        for c in 0..block {
+            spring_deformations(chain, x.column(c).as_slice(), strains.column_mut(c).as_mut_slice());
+        }
+        let kr = strains.tr_mul(&strains);
+        let (values, vectors) = symmetric_eigen_ascending(kr)?;
+        x = &x * vectors;
+        let converged = values.iter().zip(&previous).all(|(v, p)| (v - p).abs() <= TOLERANCE * v.abs());
+        previous.copy_from_slice(&values[..count]);
+        if converged {
+            let mut shapes = DMatrix::zeros(size, count);
+            for c in 0..count {
+                let mut inboard = 0.0;
+                for i in 0..n {
+                    let wi = x[(w(i), c)];
+                    shapes[(i, c)] = (wi - inboard) / chain.segments[i].length;
+                    shapes[(n + i, c)] = x[(th(i), c)];
+                    inboard = wi;
+                }
+            }
+            return Ok((values[..count].to_vec(), shapes));
+        }
+    }
+    Err(ModeError::NotConverged { solver: "banded subspace iteration", iterations: MAX_ITERATIONS })
+}
+
+/// Eigenpairs of a small symmetric matrix, ascending.
+fn symmetric_eigen_ascending(a: DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = SymmetricEigen::try_new(a, f64::EPSILON, 10_000)
+        .ok_or(ModeError::NotConverged { solver: "Rayleigh–Ritz", iterations: 10_000 })?;
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let values = order.iter().map(|&i| eig.eigenvalues[i]).collect();
+    let v = &eig.eigenvectors;
+    let sorted = DMatrix::from_fn(v.nrows(), v.ncols(), |r, c| v[(r, order[c])]);
+    Ok((values, sorted))
+}

@@ -139,6 +139,42 @@ pub(super) fn th(i: usize) -> usize {
     2 * i + 1
 }
 
+/// Interleaved joint variables `x = T⁻¹χ` of a shape `χ = (φ, θ)` (§S3: `w_i = Σ_{j≤i} l_j φ_j`).
+pub(super) fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut x = vec![0.0; 2 * n];
+    for (i, wi) in chain.joint_deflection(&shape[..n]).into_iter().enumerate() {
+        x[w(i)] = wi;
+        x[th(i)] = shape[n + i];
+    }
+    x
+}
+
+/// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
+pub(super) fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut out = vec![0.0; 2 * n];
+    let mut inboard = 0.0;
+    for (i, s) in chain.segments.iter().enumerate() {
+        out[i] = (x[w(i)] - inboard) / s.length;
+        out[n + i] = x[th(i)];
+        inboard = x[w(i)];
+    }
+    out
+}
+
+/// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
+pub(super) fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
+    let n = chain.len();
+    let mut out = vec![0.0; 2 * n];
+    for (i, s) in chain.segments.iter().enumerate() {
+        let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
+        out[w(i)] = g[i] / s.length - outboard;
+        out[th(i)] = g[n + i];
+    }
+    out
+}
+
 /// Stiffness and mass of the chain in interleaved joint variables (§S2, §S3, §S4 cost note).
 pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let n = chain.len();

@@ -165,4 +165,49 @@ impl BarChain {
         }
         t
     }
+
+    /// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3): the inertial force of each
+    /// lumped translation `F = m (ζ − x θ)` (segment midpoints, joint bodies) and rotation `μ θ`,
+    /// and their virtual work on each angle: `(Mχ)_{φ_k} = l_k (F_k/2 + Σ_{i>k} F_i + Σ_{j≥k} F_P)`,
+    /// `(Mχ)_{θ_k} = −x_k F_k + μ_k l_k θ_k` plus the bodies at joint `k`.
+    pub(crate) fn mass_times(&self, shape: &[f64]) -> Vec<f64> {
+        let n = self.len();
+        let (phi, theta) = shape.split_at(n);
+        let (zeta, joint) = (self.midpoint_deflection(phi), self.joint_deflection(phi));
+        let mut out = vec![0.0; 2 * n];
+        let mut body_force = vec![0.0; n];
+        for p in &self.bodies {
+            let f = p.mass * (joint[p.joint] - p.x * theta[p.joint]);
+            body_force[p.joint] += f;
+            out[n + p.joint] += -p.x * f + p.inertia * theta[p.joint];
+        }
+        let mut outboard = 0.0;
+        for k in (0..n).rev() {
+            let s = &self.segments[k];
+            let f = s.mass * s.length * (zeta[k] - s.x_cg * theta[k]);
+            outboard += body_force[k];
+            out[k] = s.length * (0.5 * f + outboard);
+            outboard += f;
+            out[n + k] += -s.x_cg * f + s.inertia * s.length * theta[k];
+        }
+        out
+    }
+
+    /// `K χ` of a shape `χ = (φ, θ)` in bar-angle coordinates, `K = D₁ᵀ S D₁` (§S2): each
+    /// spring's moment `k Δ` on the angles either side of its joint, from the joint differences
+    /// `Δ` (no large entries cancel).
+    pub(crate) fn stiffness_times(&self, shape: &[f64]) -> Vec<f64> {
+        let n = self.len();
+        let mut out = vec![0.0; 2 * n];
+        for (offset, spring) in [(0, (|s: &Segment| s.bending_spring) as fn(&Segment) -> f64), (n, |s| s.torsion_spring)] {
+            for (i, s) in self.segments.iter().enumerate() {
+                let moment = spring(s) * (shape[offset + i] - if i > 0 { shape[offset + i - 1] } else { 0.0 });
+                out[offset + i] += moment;
+                if i > 0 {
+                    out[offset + i - 1] -= moment;
+                }
+            }
+        }
+        out
+    }
 }

@@ -4,39 +4,12 @@
 //! no perturbed eigen-solve.
 
 use super::band_lu::{band_entry, BandLu};
-use super::banded::{assemble, th, w};
+use super::banded::{assemble, from_joint, joint_transpose, to_joint};
 use super::{BarChain, ModeError, Modes};
 use nalgebra::DMatrix;
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3): the inertial force of each
-/// lumped translation `F = m (ζ − x θ)` (segment midpoints, joint bodies) and rotation `μ θ`,
-/// and their virtual work on each angle: `(Mχ)_{φ_k} = l_k (F_k/2 + Σ_{i>k} F_i + Σ_{j≥k} F_P)`,
-/// `(Mχ)_{θ_k} = −x_k F_k + μ_k l_k θ_k` plus the bodies at joint `k`.
-fn mass_times(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let (phi, theta) = shape.split_at(n);
-    let (zeta, joint) = (chain.midpoint_deflection(phi), chain.joint_deflection(phi));
-    let mut out = vec![0.0; 2 * n];
-    let mut body_force = vec![0.0; n];
-    for p in &chain.bodies {
-        let f = p.mass * (joint[p.joint] - p.x * theta[p.joint]);
-        body_force[p.joint] += f;
-        out[n + p.joint] += -p.x * f + p.inertia * theta[p.joint];
-    }
-    let mut outboard = 0.0;
-    for k in (0..n).rev() {
-        let s = &chain.segments[k];
-        let f = s.mass * s.length * (zeta[k] - s.x_cg * theta[k]);
-        outboard += body_force[k];
-        out[k] = s.length * (0.5 * f + outboard);
-        outboard += f;
-        out[n + k] += -s.x_cg * f + s.inertia * s.length * theta[k];
-    }
-    out
 }
 
 /// `dK χ` and `χᵀ dK χ` in bar-angle coordinates, where `K = D₁ᵀ S D₁` with `D₁` the unit joint
@@ -106,7 +79,7 @@ impl Modes {
                     _ => 0.0,
                 };
                 let factors = BandLu::factor(2 * n, entry)?;
-                let mass_shape = mass_times(chain, &shape);
+                let mass_shape = chain.mass_times(&shape);
                 Ok(Prepared { omega_sq, shape, mass_shape, pinned, factors })
             })
             .collect::<Result<Vec<_>, ModeError>>()?;
@@ -139,7 +112,7 @@ impl ModeSensitivity {
         let mut omega_sq = Vec::with_capacity(self.modes.len());
         for (c, mode) in self.modes.iter().enumerate() {
             let x = &mode.shape;
-            let (plus_mx, minus_mx) = (mass_times(plus, x), mass_times(minus, x));
+            let (plus_mx, minus_mx) = (plus.mass_times(x), minus.mass_times(x));
             let dmx: Vec<f64> = plus_mx.iter().zip(&minus_mx).map(|(a, b)| (a - b) / (2.0 * h)).collect();
             let (dkx, xdkx) = stiffness_derivative_times(plus, minus, h, x);
             let xdmx = dot(x, &dmx);
@@ -157,42 +130,6 @@ impl ModeSensitivity {
         }
         ModeDerivative { omega_sq, shapes }
     }
-}
-
-/// Interleaved joint variables `x = T⁻¹χ` of a shape `χ = (φ, θ)` (§S3: `w_i = Σ_{j≤i} l_j φ_j`).
-fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let mut x = vec![0.0; 2 * n];
-    for (i, wi) in chain.joint_deflection(&shape[..n]).into_iter().enumerate() {
-        x[w(i)] = wi;
-        x[th(i)] = shape[n + i];
-    }
-    x
-}
-
-/// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
-fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
-    let mut inboard = 0.0;
-    for (i, s) in chain.segments.iter().enumerate() {
-        out[i] = (x[w(i)] - inboard) / s.length;
-        out[n + i] = x[th(i)];
-        inboard = x[w(i)];
-    }
-    out
-}
-
-/// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
-fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
-    for (i, s) in chain.segments.iter().enumerate() {
-        let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
-        out[w(i)] = g[i] / s.length - outboard;
-        out[th(i)] = g[n + i];
-    }
-    out
 }
 
 #[cfg(test)]
@@ -244,7 +181,7 @@ mod tests {
         // Tᵀ M T y (bar-angle operator) against the banded joint-variable assembly M_w y.
         let c = chain(0, 0.0);
         let y = rough(2 * c.len());
-        let got = joint_transpose(&c, &mass_times(&c, &from_joint(&c, &y)));
+        let got = joint_transpose(&c, &c.mass_times(&from_joint(&c, &y)));
         let want = times(&assemble(&c).1, &y);
         let err = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / max_abs(&want);
         assert!(err < 1e-13, "mass operator vs assembly: {err:e}");
@@ -261,7 +198,7 @@ mod tests {
             let y = rough(2 * plus.len());
             let x = from_joint(&chain(field, 0.0), &y);
             let dk = joint_transpose(&plus, &stiffness_derivative_times(&plus, &minus, h, &x).0);
-            let dm: Vec<f64> = mass_times(&plus, &x).iter().zip(mass_times(&minus, &x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let dm: Vec<f64> = plus.mass_times(&x).iter().zip(minus.mass_times(&x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
             let dm = joint_transpose(&plus, &dm);
             let ((kp, mp), (km, mm)) = (assemble(&chain(field, wide)), assemble(&chain(field, -wide)));
             for (got, a, b, what) in [(&dk, &kp, &km, "dK"), (&dm, &mp, &mm, "dM")] {

@@ -9,6 +9,7 @@ mod dense;
 mod derivative;
 mod modal;
 mod nearby;
+mod refine;
 mod subspace;
 
 pub use chain::{BarChain, JointBody, Segment};
@@ -29,6 +30,15 @@ pub enum ModeError {
         /// Its cap.
         iterations: usize,
     },
+    /// The modes found are not certainly the lowest ones (§S4): a mode was skipped or repeated
+    /// (by the Sturm count of `K − σM`), or a shape is not an eigenvector (by its residual).
+    #[error("the {found} modes found are not certainly the lowest ones: {check}")]
+    Uncertified {
+        /// How many modes were found.
+        found: usize,
+        /// The check that failed, with its numbers.
+        check: String,
+    },
     /// The stiffness or mass matrix is not positive definite.
     #[error("the structural matrices are singular (zero stiffness or inertia somewhere)")]
     Singular,
@@ -37,7 +47,8 @@ pub enum ModeError {
 /// Which eigen-solver extracts the modes (§S4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ModeSolver {
-    /// O(n) banded subspace iteration in joint variables (default; checked against `Dense`).
+    /// O(n) banded subspace iteration in joint variables, each mode refined by inverse
+    /// iteration and certified by a Sturm count (default; checked against `Dense`).
     #[default]
     Banded,
     /// O(n³) dense well-conditioned reference in spring-deformation coordinates.

@@ -1,13 +1,21 @@
 //! The O(n) mode solver of §S4 on the banded pencil of [`super::banded`]: subspace iteration
-//! with a banded Cholesky factor of `K` and Rayleigh–Ritz on a small block.
+//! with a banded Cholesky factor of `K` and Rayleigh–Ritz on a small block, until the Ritz
+//! pairs are close enough for [`refine`] (inverse iteration at each Ritz value, then the
+//! certificate that they are the lowest modes).
 
-use super::banded::{assemble, spring_deformations, th, w, Band};
+use super::banded::{assemble, spring_deformations, Band};
+use super::refine::refine;
 use super::{BarChain, ModeError};
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Subspace-iteration cap.
 const MAX_ITERATIONS: usize = 500;
-/// Relative change of the retained eigenvalues that ends the iteration.
+/// Relative change of the Ritz values (the retained modes' and the next) below which the
+/// Ritz pairs go to [`refine`]: on the shipped wings after two iterations. A refinement that
+/// fails (a Ritz pair went to another mode, or one is missing) waits for a 1000× smaller change.
+const REFINE_FROM: f64 = 1e-1;
+/// Relative change of the Ritz values at which the subspace has converged: a refinement that
+/// fails then is an error.
 const TOLERANCE: f64 = 1e-12;
 
 /// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
@@ -94,7 +102,9 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     let mut x = DMatrix::from_fn(size, block, |r, c| {
         let eta = (r / 2 + 1) as f64 / n as f64;
         let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
-        let rough = 1e-3 * (((r + 1) * (c + 1)) as f64 * 0.37).sin();
+        // Deterministic noise in [−1e-3, 1e-3) from a multiplicative hash (no sine per entry).
+        let hash = ((r + 1) * (c + 1)).wrapping_mul(2_654_435_761) % 1_048_576;
+        let rough = 1e-3 * (hash as f64 / 524_288.0 - 1.0);
         let bending_column = c % 2 == 0;
         let smooth = match (bending_column, r % 2 == 0) {
             (true, true) => 1.0 - wave.cos(),
@@ -103,7 +113,9 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
         };
         smooth + rough
     });
-    let mut previous = vec![f64::INFINITY; count];
+    let tracked = (count + 1).min(block);
+    let mut previous = vec![f64::INFINITY; tracked];
+    let mut refine_from = REFINE_FROM;
     let mut y = vec![0.0; size * block];
     for _ in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
@@ -120,20 +132,18 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
         let kr = strains.tr_mul(&strains);
         let (values, vectors) = symmetric_eigen_ascending(kr)?;
         x = &x * vectors;
-        let converged = values.iter().zip(&previous).all(|(v, p)| (v - p).abs() <= TOLERANCE * v.abs());
-        previous.copy_from_slice(&values[..count]);
-        if converged {
-            let mut shapes = DMatrix::zeros(size, count);
-            for c in 0..count {
-                let mut inboard = 0.0;
-                for i in 0..n {
-                    let wi = x[(w(i), c)];
-                    shapes[(i, c)] = (wi - inboard) / chain.segments[i].length;
-                    shapes[(n + i, c)] = x[(th(i), c)];
-                    inboard = wi;
+        let change = values.iter().zip(&previous).fold(0.0, |a: f64, (v, p)| a.max((v - p).abs() / v.abs()));
+        previous.copy_from_slice(&values[..tracked]);
+        if change <= refine_from {
+            match refine(chain, &k, &m, &x, &values, count) {
+                Ok(modes) => {
+                    return Ok(modes);
                 }
+                Err(e) if change <= TOLERANCE => return Err(e),
+                // Rayleigh-quotient iteration went to another mode, or a mode is still missing
+                // from the subspace: iterate on.
+                Err(_) => refine_from = change * 1e-3,
             }
-            return Ok((values[..count].to_vec(), shapes));
         }
     }
     Err(ModeError::NotConverged { solver: "banded subspace iteration", iterations: MAX_ITERATIONS })

@@ -1,0 +1,230 @@
+//! The last step of the banded mode solver (§S4): inverse iteration of each Ritz pair of the
+//! pencil `(K, M)` at its Ritz value (one band LU of `K − σM` per mode), and the certificate
+//! that the refined pairs are the lowest modes, none skipped or repeated: each shape's residual,
+//! their mutual `M`-orthogonality, and the Sturm count — the number of negative pivots of
+//! `K − σM = LDLᵀ` is the number of eigenvalues below `σ` (Sylvester's law of inertia; the
+//! Sturm-sequence check of subspace iteration, Bathe & Wilson).
+//!
+//! In joint variables `K` has entries ≈ 10¹¹ where `ω² M` has ≈ 10⁴ (§S4 conditioning): a plain
+//! solve there leaves the shapes ≈ 1e-8 off. Each step is therefore taken in correction form,
+//! `x ← x − (K − σM)⁻¹ r`, with the residual `r = (K − ω²M) x` from the bar-angle operators
+//! (spring moments and inertial forces, no large entries cancel): the solve's error is then
+//! relative to the small correction, and the shapes converge to the dense solver's.
+
+use super::banded::{from_joint, joint_transpose, Band, HALF_BAND};
+use super::{BarChain, ModeError};
+use nalgebra::DMatrix;
+use std::f64::consts::TAU;
+
+/// Inverse-iteration steps allowed per mode (each divides the error by the ratio of the
+/// shift's distances to this mode and the nearest other, ≈ 1e-3 from a converging subspace).
+const STEPS: usize = 12;
+/// Largest change `‖δ‖∞ / ‖x‖∞` of the last step: the error left is that times the ratio.
+const TOLERANCE: f64 = 1e-10;
+/// Largest accepted `‖Kχ − ω²Mχ‖∞ / (ω² ‖Mχ‖∞)` of a certified mode, in bar-angle coordinates
+/// (rounding leaves ≈ 1e-12 at n = 200; the shape error is at most the residual over the
+/// relative gap to the next mode).
+const RESIDUAL_TOLERANCE: f64 = 1e-7;
+/// Largest accepted `|χ_iᵀ M χ_j − δ_ij|` of certified modes.
+const ORTHONORMALITY_TOLERANCE: f64 = 1e-8;
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// One mode of `(K, M)` by inverse iteration at the shift `sigma` (its Ritz value) from the
+/// joint-variable vector `x`: `ω²` (the Rayleigh quotient, from the strain energy) and the
+/// mass-normalised shape `χ = (φ, θ)`, with the sign of the start. The first step is the plain
+/// `x ← (K − σM)⁻¹ M x`; the later ones, the same iteration in correction form (its Rayleigh
+/// quotient now differs from `σ`).
+fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64) -> Result<(f64, Vec<f64>), ModeError> {
+    let factors = Ldlt::factor(k, m, sigma).ok_or(ModeError::Singular)?;
+    let mut step = vec![0.0; x.len()];
+    m.mul(&x, &mut step);
+    factors.solve(&mut step);
+    let sign = dot(&step, &x).signum();
+    x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
+    for _ in 0..STEPS {
+        let shape = from_joint(chain, &x);
+        let mass = chain.mass_times(&shape);
+        let norm = dot(&shape, &mass);
+        let (bending, torsion) = chain.strain_energies(&shape);
+        let omega_sq = 2.0 * (bending + torsion) / norm;
+        let residual: Vec<f64> = chain.stiffness_times(&shape).iter().zip(&mass).map(|(s, f)| s - omega_sq * f).collect();
+        step = joint_transpose(chain, &residual);
+        factors.solve(&mut step);
+        // The step's part along x only rescales it (and carries the solve's error along the
+        // mode, amplified by 1/(ω² − σ)): the change is measured without it.
+        let along = dot(&mass, &from_joint(chain, &step)) / norm;
+        let size = x.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
+        let change = step.iter().zip(&x).fold(0.0, |a: f64, (d, v)| a.max((d - along * v).abs())) / size;
+        if !change.is_finite() {
+            break;
+        }
+        let scale = 1.0 / norm.sqrt();
+        x.iter_mut().zip(&step).for_each(|(v, d)| *v = (*v - d) * scale);
+        if change <= TOLERANCE {
+            let shape = from_joint(chain, &x);
+            let norm = dot(&shape, &chain.mass_times(&shape));
+            let (bending, torsion) = chain.strain_energies(&shape);
+            return Ok((2.0 * (bending + torsion) / norm, shape.iter().map(|v| v / norm.sqrt()).collect()));
+        }
+    }
+    Err(ModeError::NotConverged { solver: "inverse iteration of the Ritz pairs", iterations: STEPS })
+}
+
+/// The lowest `count` modes from the first `count` Ritz pairs of a subspace (`ritz_vectors` in
+/// joint variables, `M`-orthonormal; `ritz` its values ascending): `(ω² ascending, shapes
+/// χ = (φ, θ))`, refined and certified ([`certify`], cut below the next Ritz value).
+pub(super) fn refine(chain: &BarChain, k: &Band, m: &Band, ritz_vectors: &DMatrix<f64>, ritz: &[f64], count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+    let mut modes = (0..count)
+        .map(|c| inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c]))
+        .collect::<Result<Vec<_>, ModeError>>()?;
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let values: Vec<f64> = modes.iter().map(|m| m.0).collect();
+    let shapes = DMatrix::from_fn(2 * chain.len(), count, |r, c| modes[c].1[r]);
+    certify(chain, k, m, &values, &shapes, ritz.get(count).copied())?;
+    Ok((values, shapes))
+}
+
+fn uncertified(found: usize, check: String) -> ModeError {
+    ModeError::Uncertified { found, check }
+}
+
+fn hz(omega_sq: f64) -> f64 {
+    omega_sq.sqrt() / TAU
+}
+
+/// Check that `(values, shapes)` (ascending `ω²`, mass-normalised shapes `χ = (φ, θ)`) are the
+/// lowest `values.len()` modes of `chain`, whose pencil in joint variables is `(k, m)`: every
+/// shape an eigenvector (residual), mass-orthonormal to the others (no mode repeated), and the
+/// Sturm count of `K − σM` equal to the number found at a `σ` above the last, halfway to `next`
+/// (an upper bound of the next eigenvalue, e.g. the next Ritz value; without one `σ` is twice the
+/// last), so no mode below is skipped.
+pub(super) fn certify(chain: &BarChain, k: &Band, m: &Band, values: &[f64], shapes: &DMatrix<f64>, next: Option<f64>) -> Result<(), ModeError> {
+    let found = values.len();
+    let masses: Vec<Vec<f64>> = (0..found).map(|c| chain.mass_times(shapes.column(c).as_slice())).collect();
+    for (c, mass) in masses.iter().enumerate() {
+        let column = shapes.column(c);
+        let shape = column.as_slice();
+        if c > 0 && !(values[c] > values[c - 1]) {
+            return Err(uncertified(found, format!("mode {} ({} Hz) is not above mode {c} ({} Hz)", c + 1, hz(values[c]), hz(values[c - 1]))));
+        }
+        let stiffness = chain.stiffness_times(shape);
+        let force = mass.iter().fold(0.0, |a: f64, f| a.max(f.abs())) * values[c];
+        let residual = stiffness.iter().zip(mass).fold(0.0, |a: f64, (s, f)| a.max((s - values[c] * f).abs())) / force;
+        if !(residual <= RESIDUAL_TOLERANCE) {
+            return Err(uncertified(found, format!("mode {}: relative residual {residual:.1e} above {RESIDUAL_TOLERANCE:.0e}", c + 1)));
+        }
+        for (prev, prev_mass) in masses[..=c].iter().enumerate() {
+            let overlap = dot(shape, prev_mass) - if prev == c { 1.0 } else { 0.0 };
+            if !(overlap.abs() <= ORTHONORMALITY_TOLERANCE) {
+                return Err(uncertified(found, format!("modes {} and {}: χᵀMχ off by {overlap:.1e} (a repeated or unnormalised mode)", prev + 1, c + 1)));
+            }
+        }
+    }
+    let last = values[found - 1];
+    let cut = match next {
+        Some(next) if next > last => 0.5 * (last + next),
+        Some(next) => return Err(uncertified(found, format!("the next Ritz value ({} Hz) is not above the last mode ({} Hz)", hz(next), hz(last)))),
+        None => 2.0 * last,
+    };
+    match eigenvalues_below(k, m, cut) {
+        Some(below) if below == found => Ok(()),
+        Some(below) => Err(uncertified(found, format!("the Sturm count of K − σM finds {below} modes below {} Hz", hz(cut)))),
+        None => Err(uncertified(found, format!("K − σM has a zero pivot at {} Hz", hz(cut)))),
+    }
+}
+
+/// Number of eigenvalues of the pencil `(k, m)` below `sigma`, by [`Ldlt`]; `None` when a
+/// pivot vanishes.
+pub(super) fn eigenvalues_below(k: &Band, m: &Band, sigma: f64) -> Option<usize> {
+    Ldlt::factor(k, m, sigma).map(|f| f.negative)
+}
+
+/// `K − σM = LDLᵀ` of the band pencil without pivoting (`L` unit lower, half-bandwidth
+/// [`HALF_BAND`]). Its negative pivots count the eigenvalues below `σ`; as a solver it serves
+/// the correction steps of [`inverse_iteration`], whose residuals come from elsewhere, so its
+/// rounding only slows them.
+struct Ldlt {
+    /// `l[i][d] = L[i][i−d]`.
+    l: Vec<[f64; HALF_BAND + 1]>,
+    pivots: Vec<f64>,
+    negative: usize,
+}
+
+impl Ldlt {
+    /// The factors, or `None` when a pivot vanishes or is not finite.
+    fn factor(k: &Band, m: &Band, sigma: f64) -> Option<Ldlt> {
+        let size = k.band.len();
+        let mut f = Ldlt { l: vec![[0.0; HALF_BAND + 1]; size], pivots: vec![0.0; size], negative: 0 };
+        for i in 0..size {
+            let lo = i.saturating_sub(HALF_BAND);
+            // `scaled[d] = L[i][i−d] D_{i−d}` of this row.
+            let mut scaled = [0.0; HALF_BAND + 1];
+            let mut d = k.band[i][0] - sigma * m.band[i][0];
+            for j in lo..i {
+                let mut t = k.band[i][i - j] - sigma * m.band[i][i - j];
+                for q in lo..j {
+                    t -= scaled[i - q] * f.l[j][j - q];
+                }
+                scaled[i - j] = t;
+                f.l[i][i - j] = t / f.pivots[j];
+                d -= t * f.l[i][i - j];
+            }
+            if d == 0.0 || !d.is_finite() {
+                return None;
+            }
+            f.negative += usize::from(d < 0.0);
+            f.pivots[i] = d;
+        }
+        Some(f)
+    }
+
+    /// Solve `LDLᵀ x = b` in place.
+    fn solve(&self, x: &mut [f64]) {
+        let size = x.len();
+        for i in 0..size {
+            let s: f64 = (i.saturating_sub(HALF_BAND)..i).map(|j| self.l[i][i - j] * x[j]).sum();
+            x[i] -= s;
+        }
+        for (v, d) in x.iter_mut().zip(&self.pivots) {
+            *v /= d;
+        }
+        for i in (0..size).rev() {
+            let s: f64 = (i + 1..(i + HALF_BAND + 1).min(size)).map(|j| self.l[j][j - i] * x[j]).sum();
+            x[i] -= s;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::structure::banded::assemble;
+    use crate::structure::{ModeSolver, Modes};
+
+    fn chain(name: &str) -> BarChain {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name);
+        BarChain::from_case(&Case::load(&path).expect("case"), 200)
+    }
+
+    /// The dense solver's modes `picked` (0-based) of `chain`, and `ω²` of the mode after them.
+    fn dense(chain: &BarChain, picked: &[usize]) -> (Vec<f64>, DMatrix<f64>, f64) {
+        let all = Modes::compute(chain, picked.iter().max().unwrap() + 2, ModeSolver::Dense).expect("dense modes");
+        let values = picked.iter().map(|&c| all.omega[c].powi(2)).collect();
+        let shapes = DMatrix::from_fn(all.shapes.nrows(), picked.len(), |r, c| all.shapes[(r, picked[c])]);
+        (values, shapes, all.omega.last().unwrap().powi(2))
+    }
+
+    #[test]
+    fn the_dense_modes_are_certified() {
+        for name in ["goland.toml", "loring.toml", "pazy.toml"] {
+            let c = chain(name);
+            let (k, m) = assemble(&c);
+            let (values, shapes, next) = dense(&c, &[0, 1, 2, 3, 4, 5]);
+            certify(&c, &k, &m, &values, &shapes, Some(next)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+}

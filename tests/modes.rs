@@ -441,3 +441,67 @@ fn station_wing_with_constant_rows_reproduces_the_uniform_wing_exactly() {
         assert_eq!(ma.omega, mb.omega, "n = {n}");
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// The banded solver (subspace iteration, inverse-iteration refinement, Sturm certificate)
+// against the dense reference at the solver's own tolerances.
+
+/// Largest relative frequency difference and largest shape difference `‖a − ±b‖∞ / ‖b‖∞`
+/// (sign-aligned) between the banded and dense modes of `case` at n = 200.
+fn banded_against_dense(case: &Case, count: usize) -> (f64, f64) {
+    let chain = BarChain::from_case(case, 200);
+    let banded = Modes::compute(&chain, count, ModeSolver::Banded).unwrap_or_else(|e| panic!("{}: {e}", case.name));
+    let dense = Modes::compute(&chain, count, ModeSolver::Dense).unwrap();
+    let (mut frequency, mut shape) = (0.0f64, 0.0f64);
+    for c in 0..count {
+        frequency = frequency.max((banded.omega[c] / dense.omega[c] - 1.0).abs());
+        let (a, b) = (banded.shapes.column(c), dense.shapes.column(c));
+        shape = shape.max((a - b * a.dot(&b).signum()).amax() / b.amax());
+    }
+    (frequency, shape)
+}
+
+fn assert_banded_equals_dense(label: &str, case: &Case, count: usize) {
+    let (frequency, shape) = banded_against_dense(case, count);
+    println!("{label}, {count} modes: frequency {frequency:.1e}, shape {shape:.1e}");
+    // The refinement stops at a 1e-10 step and the dense solver is exact to rounding: 1e-10 in
+    // frequency (which converges as the square of the shape) and 1e-8 in shape are the issue's.
+    assert!(frequency <= 1e-10, "{label}: frequencies differ by {frequency:e}");
+    assert!(shape <= 1e-8, "{label}: shapes differ by {shape:e}");
+}
+
+#[test]
+fn banded_modes_equal_the_dense_ones_to_1e_10_in_frequency_and_1e_8_in_shape() {
+    for file in ["goland.toml", "loring.toml", "pazy.toml"] {
+        for count in [3, 6] {
+            assert_banded_equals_dense(file, &load(file), count);
+        }
+    }
+    let tapered = Case::parse(&tapered_with_store(), Path::new("tapered.toml")).unwrap();
+    assert_banded_equals_dense("tapered + store", &tapered, 6);
+}
+
+#[test]
+fn banded_modes_equal_the_dense_ones_on_random_designs() {
+    // Random Goland and Pazy designs over the goland_doe ranges (stiffness, inertia, CG and EA,
+    // sweep), widened; the tip body of Pazy moved along the chord.
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+    for (file, extra) in [("goland.toml", None), ("pazy.toml", Some("structure.point_mass.0.x"))] {
+        for design in 0..12 {
+            let mut case = load(file);
+            for field in ["structure.EI", "structure.GJ", "structure.mass", "structure.inertia"] {
+                let v = case.get(field).unwrap();
+                case.set(field, v * rng.gen_range(0.5..1.5)).unwrap();
+            }
+            case.set("structure.x_cg", rng.gen_range(0.36..0.5)).unwrap();
+            case.set("structure.x_ea", rng.gen_range(0.25..0.36)).unwrap();
+            case.set("wing.sweep_deg", rng.gen_range(0.0..35.0)).unwrap();
+            if let Some(field) = extra {
+                case.set(field, rng.gen_range(0.2..0.8)).unwrap();
+            }
+            case.validate().unwrap();
+            assert_banded_equals_dense(&format!("{file} design {design}"), &case, 3 + design % 4);
+        }
+    }
+}

@@ -227,4 +227,59 @@ mod tests {
             certify(&c, &k, &m, &values, &shapes, Some(next)).unwrap_or_else(|e| panic!("{name}: {e}"));
         }
     }
+
+    fn check(name: &str, picked: &[usize], spoil: impl Fn(&mut Vec<f64>, &mut DMatrix<f64>)) -> Result<(), ModeError> {
+        let c = chain(name);
+        let (k, m) = assemble(&c);
+        let (mut values, mut shapes, next) = dense(&c, picked);
+        spoil(&mut values, &mut shapes);
+        certify(&c, &k, &m, &values, &shapes, Some(next))
+    }
+
+    fn assert_uncertified(result: Result<(), ModeError>, what: &str, expect: &str) {
+        match result {
+            Err(ModeError::Uncertified { check, .. }) => assert!(check.contains(expect), "{what}: {check}"),
+            other => panic!("{what}: certified or another error: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_skipped_mode_fails_the_sturm_count() {
+        // Modes 1, 2, 4 of each wing: every pair is an exact eigenpair, but 4 modes lie below.
+        for name in ["goland.toml", "loring.toml", "pazy.toml"] {
+            assert_uncertified(check(name, &[0, 1, 3], |_, _| {}), name, "Sturm count of K − σM finds 4 modes");
+        }
+        // The lowest mode skipped.
+        assert_uncertified(check("goland.toml", &[1, 2, 3], |_, _| {}), "goland 2–4", "finds 4 modes");
+    }
+
+    #[test]
+    fn a_repeated_mode_fails_the_orthogonality_check() {
+        // Modes 1, 2, 2 with the last nudged up so that the order check passes.
+        let result = check("goland.toml", &[0, 1, 1], |values, _| values[2] *= 1.0 + 1e-12);
+        assert_uncertified(result, "goland 1, 2, 2", "a repeated or unnormalised mode");
+    }
+
+    #[test]
+    fn a_shape_that_is_not_a_mode_fails_the_residual_check() {
+        // Mode 2 mixed with 1e-5 of mode 3, renormalised: its residual is ≈ 1e-5 × the gap.
+        let result = check("goland.toml", &[0, 1, 2], |_, shapes| {
+            let mixed = (shapes.column(1) + shapes.column(2) * 1e-5) / (1.0f64 + 1e-10).sqrt();
+            shapes.set_column(1, &mixed);
+        });
+        assert_uncertified(result, "goland mixed mode 2", "mode 2: relative residual");
+    }
+
+    #[test]
+    fn sturm_counts_equal_the_dense_spectrum() {
+        // Between consecutive dense eigenvalues of Pazy (tip body) the count steps by one.
+        let c = chain("pazy.toml");
+        let (k, m) = assemble(&c);
+        let all = Modes::compute(&c, 8, ModeSolver::Dense).expect("dense modes");
+        for j in 0..7 {
+            let cut = 0.5 * (all.omega[j].powi(2) + all.omega[j + 1].powi(2));
+            assert_eq!(eigenvalues_below(&k, &m, cut), Some(j + 1), "cut between modes {} and {}", j + 1, j + 2);
+        }
+        assert_eq!(eigenvalues_below(&k, &m, 0.5 * all.omega[0].powi(2)), Some(0));
+    }
 }

@@ -375,8 +375,8 @@ fn assert_solvers_agree(label: &str, case: &Case, n: usize, count: usize) {
         let m = mac(banded.shapes.column(c).as_slice(), dense.shapes.column(c).as_slice());
         println!("{label} n = {n} mode {}: banded {:.6} Hz, dense {:.6} Hz, rel {rel:.1e}, 1 − MAC {:.1e}", c + 1,
             hz(banded.omega[c]), hz(dense.omega[c]), 1.0 - m);
-        // The banded subspace iteration stops at 1e-12 relative change of ω²; the dense path is
-        // exact to round-off. 1e-9 leaves room for the conditioning of the pencil (§S4).
+        // The banded solver's refinement stops at a 1e-10 step; the dense path is exact to
+        // round-off. 1e-9 leaves room for the conditioning of the pencil (§S4).
         assert!(rel < 1e-9, "{label} mode {}: banded {} vs dense {}", c + 1, banded.omega[c], dense.omega[c]);
         // Shape error ~ √(eigenvalue error) at worst, so 1 − MAC ≲ 1e-6 … 1e-12; 1e-8 asserted.
         assert!(1.0 - m < 1e-8, "{label} mode {}: MAC {m}", c + 1);

@@ -210,4 +210,26 @@ impl BarChain {
         }
         out
     }
+
+    /// `K⁻¹ g` of a generalised force `g` on `χ = (φ, θ)` in bar-angle coordinates (§S2): the
+    /// static shape under `g`, `K = D₁ᵀ S D₁` inverted by sums — each spring's moment is the sum
+    /// of the forces outboard, its joint turns by moment / stiffness, and the angles add up
+    /// from the root (no large entries cancel).
+    pub(crate) fn flexibility_times(&self, g: &[f64]) -> Vec<f64> {
+        let n = self.len();
+        let mut out = vec![0.0; 2 * n];
+        for (offset, spring) in [(0, (|s: &Segment| s.bending_spring) as fn(&Segment) -> f64), (n, |s| s.torsion_spring)] {
+            let mut moment = 0.0;
+            for (i, s) in self.segments.iter().enumerate().rev() {
+                moment += g[offset + i];
+                out[offset + i] = moment / spring(s);
+            }
+            let mut angle = 0.0;
+            for v in &mut out[offset..offset + n] {
+                angle += *v;
+                *v = angle;
+            }
+        }
+        out
+    }
 }

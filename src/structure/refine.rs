@@ -16,15 +16,20 @@ use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
 
-/// Inverse-iteration steps allowed per mode (each divides the error by the ratio of the
-/// shift's distances to this mode and the nearest other, ≈ 1e-3 from a converging subspace).
-const STEPS: usize = 12;
+/// Inverse-iteration steps allowed per mode. Each divides the error by the ratio of the shift's
+/// distances to this mode and the nearest other (≈ 1e-3 from a converging subspace; three
+/// steps at n = 200), or, at n ≈ 10⁴ where the joint-variable factor itself is inaccurate, by
+/// about 3 (twenty steps).
+const STEPS: usize = 60;
 /// Largest change `‖δ‖∞ / ‖x‖∞` of the last step: the error left is that times the ratio.
 const TOLERANCE: f64 = 1e-10;
-/// Largest accepted `‖Kχ − ω²Mχ‖∞ / (ω² ‖Mχ‖∞)` of a certified mode, in bar-angle coordinates
-/// (rounding leaves ≈ 1e-12 at n = 200; the shape error is at most the residual over the
-/// relative gap to the next mode).
-const RESIDUAL_TOLERANCE: f64 = 1e-7;
+/// Below this change, a step no smaller than half the one before has reached the rounding
+/// floor of the joint variables (≈ 1e-10 at n = 20 000) and ends the iteration too.
+const FLOOR: f64 = 1e-8;
+/// Largest accepted residual `‖χ − ω² K⁻¹Mχ‖∞ / ‖χ‖∞` of a certified mode (bar-angle
+/// coordinates, [`BarChain::flexibility_times`]): a shape error `ε` along mode `j` gives
+/// `ε |1 − ω²/ω_j²|`.
+const RESIDUAL_TOLERANCE: f64 = 1e-9;
 /// Largest accepted `|χ_iᵀ M χ_j − δ_ij|` of certified modes.
 const ORTHONORMALITY_TOLERANCE: f64 = 1e-8;
 
@@ -44,6 +49,7 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
     factors.solve(&mut step);
     let sign = dot(&step, &x).signum();
     x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
+    let mut previous = f64::INFINITY;
     for _ in 0..STEPS {
         let shape = from_joint(chain, &x);
         let mass = chain.mass_times(&shape);
@@ -63,12 +69,13 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
         }
         let scale = 1.0 / norm.sqrt();
         x.iter_mut().zip(&step).for_each(|(v, d)| *v = (*v - d) * scale);
-        if change <= TOLERANCE {
+        if change <= TOLERANCE || (change <= FLOOR && change >= 0.5 * previous) {
             let shape = from_joint(chain, &x);
             let norm = dot(&shape, &chain.mass_times(&shape));
             let (bending, torsion) = chain.strain_energies(&shape);
             return Ok((2.0 * (bending + torsion) / norm, shape.iter().map(|v| v / norm.sqrt()).collect()));
         }
+        previous = change;
     }
     Err(ModeError::NotConverged { solver: "inverse iteration of the Ritz pairs", iterations: STEPS })
 }
@@ -110,9 +117,11 @@ pub(super) fn certify(chain: &BarChain, k: &Band, m: &Band, values: &[f64], shap
         if c > 0 && !(values[c] > values[c - 1]) {
             return Err(uncertified(found, format!("mode {} ({} Hz) is not above mode {c} ({} Hz)", c + 1, hz(values[c]), hz(values[c - 1]))));
         }
-        let stiffness = chain.stiffness_times(shape);
-        let force = mass.iter().fold(0.0, |a: f64, f| a.max(f.abs())) * values[c];
-        let residual = stiffness.iter().zip(mass).fold(0.0, |a: f64, (s, f)| a.max((s - values[c] * f).abs())) / force;
+        // One inverse-iteration step at σ = 0 from the shape, `λ K⁻¹ M χ`, moves it by
+        // `ε |1 − λ/λ_j|` when it holds `ε` of another mode `j`: rounding leaves ≈ 1e-14.
+        let flexed = chain.flexibility_times(mass);
+        let size = shape.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
+        let residual = shape.iter().zip(&flexed).fold(0.0, |a: f64, (x, f)| a.max((x - values[c] * f).abs())) / size;
         if !(residual <= RESIDUAL_TOLERANCE) {
             return Err(uncertified(found, format!("mode {}: relative residual {residual:.1e} above {RESIDUAL_TOLERANCE:.0e}", c + 1)));
         }

@@ -3,137 +3,13 @@
 //! is banded. One O(n) LU factor per mode for a design, one O(n) solve per mode and parameter:
 //! no perturbed eigen-solve.
 
-use super::banded::{assemble, th, w, Band, HALF_BAND};
+use super::band_lu::{band_entry, BandLu};
+use super::banded::{assemble, from_joint, joint_transpose, to_joint};
 use super::{BarChain, ModeError, Modes};
 use nalgebra::DMatrix;
 
-/// Half-bandwidth of `K − ω² M` and of its `L` factor.
-const B: usize = HALF_BAND;
-/// Stored band of one column of the LU factors: rows `j − 2B ..= j + B` (`U` gains `B` upper
-/// diagonals from the row interchanges).
-const WIDTH: usize = 3 * B + 1;
-
-/// LU factors with partial pivoting of a band matrix of half-bandwidth [`B`], stored by columns
-/// (`L` as the elementary eliminations, as LAPACK's `gbtrf`).
-struct BandLu {
-    cols: Vec<[f64; WIDTH]>,
-    pivots: Vec<usize>,
-}
-
-impl BandLu {
-    fn at(&mut self, i: usize, j: usize) -> &mut f64 {
-        &mut self.cols[j][i + 2 * B - j]
-    }
-
-    fn get(&self, i: usize, j: usize) -> f64 {
-        self.cols[j][i + 2 * B - j]
-    }
-
-    /// Factor the `size × size` matrix whose entry `(i, j)` (`|i − j| ≤ B`) is `entry(i, j)`.
-    fn factor(size: usize, entry: impl Fn(usize, usize) -> f64) -> Result<BandLu, ModeError> {
-        let mut lu = BandLu { cols: vec![[0.0; WIDTH]; size], pivots: vec![0; size] };
-        for j in 0..size {
-            for i in j.saturating_sub(B)..(j + B + 1).min(size) {
-                *lu.at(i, j) = entry(i, j);
-            }
-        }
-        for k in 0..size {
-            let last = (k + B).min(size - 1);
-            let right = (k + 2 * B).min(size - 1);
-            let p = (k..=last).max_by(|&a, &b| lu.get(a, k).abs().total_cmp(&lu.get(b, k).abs())).unwrap_or(k);
-            let pivot = lu.get(p, k);
-            if pivot == 0.0 || !pivot.is_finite() {
-                return Err(ModeError::Singular);
-            }
-            lu.pivots[k] = p;
-            if p != k {
-                for j in k..=right {
-                    let (a, b) = (lu.get(k, j), lu.get(p, j));
-                    *lu.at(k, j) = b;
-                    *lu.at(p, j) = a;
-                }
-            }
-            // Column by column (each a contiguous slice of the band storage): the multipliers
-            // `l_i = a_ik / a_kk` in column k, then `a_ij −= l_i a_kj` down each column j > k.
-            let rows = 2 * B + 1..2 * B + 1 + last - k;
-            let mut multipliers = [0.0; B];
-            for (m, a) in multipliers.iter_mut().zip(&mut lu.cols[k][rows.clone()]) {
-                *a /= pivot;
-                *m = *a;
-            }
-            for j in k + 1..=right {
-                let column = &mut lu.cols[j];
-                let u = column[k + 2 * B - j];
-                for (a, m) in column[k + 1 + 2 * B - j..=last + 2 * B - j].iter_mut().zip(&multipliers) {
-                    *a -= m * u;
-                }
-            }
-        }
-        Ok(lu)
-    }
-
-    /// Solve `A x = b` in place (column-oriented, as LAPACK's `gbtrs`).
-    fn solve(&self, x: &mut [f64]) {
-        let size = x.len();
-        for k in 0..size {
-            x.swap(k, self.pivots[k]);
-            let below = (k + B).min(size - 1) - k;
-            let xk = x[k];
-            for (xi, l) in x[k + 1..=k + below].iter_mut().zip(&self.cols[k][2 * B + 1..]) {
-                *xi -= l * xk;
-            }
-        }
-        for k in (0..size).rev() {
-            let column = &self.cols[k];
-            x[k] /= column[2 * B];
-            let xk = x[k];
-            let top = k.saturating_sub(2 * B);
-            for (xi, u) in x[top..k].iter_mut().zip(&column[top + 2 * B - k..2 * B]) {
-                *xi -= u * xk;
-            }
-        }
-    }
-}
-
-/// Entry `(i, j)` of a symmetric [`Band`] (zero outside the band).
-fn band_entry(a: &Band, i: usize, j: usize) -> f64 {
-    let (hi, lo) = if i >= j { (i, j) } else { (j, i) };
-    if hi - lo > B {
-        0.0
-    } else {
-        a.band[hi][hi - lo]
-    }
-}
-
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// `M χ` of a shape `χ = (φ, θ)` in bar-angle coordinates (§S3): the inertial force of each
-/// lumped translation `F = m (ζ − x θ)` (segment midpoints, joint bodies) and rotation `μ θ`,
-/// and their virtual work on each angle: `(Mχ)_{φ_k} = l_k (F_k/2 + Σ_{i>k} F_i + Σ_{j≥k} F_P)`,
-/// `(Mχ)_{θ_k} = −x_k F_k + μ_k l_k θ_k` plus the bodies at joint `k`.
-fn mass_times(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let (phi, theta) = shape.split_at(n);
-    let (zeta, joint) = (chain.midpoint_deflection(phi), chain.joint_deflection(phi));
-    let mut out = vec![0.0; 2 * n];
-    let mut body_force = vec![0.0; n];
-    for p in &chain.bodies {
-        let f = p.mass * (joint[p.joint] - p.x * theta[p.joint]);
-        body_force[p.joint] += f;
-        out[n + p.joint] += -p.x * f + p.inertia * theta[p.joint];
-    }
-    let mut outboard = 0.0;
-    for k in (0..n).rev() {
-        let s = &chain.segments[k];
-        let f = s.mass * s.length * (zeta[k] - s.x_cg * theta[k]);
-        outboard += body_force[k];
-        out[k] = s.length * (0.5 * f + outboard);
-        outboard += f;
-        out[n + k] += -s.x_cg * f + s.inertia * s.length * theta[k];
-    }
-    out
 }
 
 /// `dK χ` and `χᵀ dK χ` in bar-angle coordinates, where `K = D₁ᵀ S D₁` with `D₁` the unit joint
@@ -205,7 +81,7 @@ impl Modes {
                     _ => 0.0,
                 };
                 let factors = BandLu::factor(2 * n, entry)?;
-                let mass_shape = mass_times(chain, &shape);
+                let mass_shape = chain.mass_times(&shape);
                 Ok(Prepared { omega_sq, shape, mass_shape, pinned, factors })
             })
             .collect::<Result<Vec<_>, ModeError>>()?;
@@ -243,7 +119,7 @@ impl ModeSensitivity {
         for (c, mode) in self.modes.iter().enumerate() {
             let x = &mode.shape;
             let dmx: Vec<f64> = match mass_moves {
-                true => mass_times(plus, x).iter().zip(&mass_times(minus, x)).map(|(a, b)| (a - b) / (2.0 * h)).collect(),
+                true => plus.mass_times(x).iter().zip(&minus.mass_times(x)).map(|(a, b)| (a - b) / (2.0 * h)).collect(),
                 false => vec![0.0; 2 * n],
             };
             let (dkx, xdkx) = match springs_move {
@@ -268,45 +144,10 @@ impl ModeSensitivity {
     }
 }
 
-/// Interleaved joint variables `x = T⁻¹χ` of a shape `χ = (φ, θ)` (§S3: `w_i = Σ_{j≤i} l_j φ_j`).
-fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let mut x = vec![0.0; 2 * n];
-    for (i, wi) in chain.joint_deflection(&shape[..n]).into_iter().enumerate() {
-        x[w(i)] = wi;
-        x[th(i)] = shape[n + i];
-    }
-    x
-}
-
-/// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
-fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
-    let mut inboard = 0.0;
-    for (i, s) in chain.segments.iter().enumerate() {
-        out[i] = (x[w(i)] - inboard) / s.length;
-        out[n + i] = x[th(i)];
-        inboard = x[w(i)];
-    }
-    out
-}
-
-/// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
-fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
-    let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
-    for (i, s) in chain.segments.iter().enumerate() {
-        let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
-        out[w(i)] = g[i] / s.length - outboard;
-        out[th(i)] = g[n + i];
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::structure::banded::Band;
     use crate::structure::{JointBody, Segment};
 
     /// A non-uniform chain with an offset joint body, moved by `p` in one of its data.
@@ -352,7 +193,7 @@ mod tests {
         // Tᵀ M T y (bar-angle operator) against the banded joint-variable assembly M_w y.
         let c = chain(0, 0.0);
         let y = rough(2 * c.len());
-        let got = joint_transpose(&c, &mass_times(&c, &from_joint(&c, &y)));
+        let got = joint_transpose(&c, &c.mass_times(&from_joint(&c, &y)));
         let want = times(&assemble(&c).1, &y);
         let err = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / max_abs(&want);
         assert!(err < 1e-13, "mass operator vs assembly: {err:e}");
@@ -369,7 +210,7 @@ mod tests {
             let y = rough(2 * plus.len());
             let x = from_joint(&chain(field, 0.0), &y);
             let dk = joint_transpose(&plus, &stiffness_derivative_times(&plus, &minus, h, &x).0);
-            let dm: Vec<f64> = mass_times(&plus, &x).iter().zip(mass_times(&minus, &x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+            let dm: Vec<f64> = plus.mass_times(&x).iter().zip(minus.mass_times(&x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
             let dm = joint_transpose(&plus, &dm);
             let ((kp, mp), (km, mm)) = (assemble(&chain(field, wide)), assemble(&chain(field, -wide)));
             for (got, a, b, what) in [(&dk, &kp, &km, "dK"), (&dm, &mp, &mm, "dM")] {

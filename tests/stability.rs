@@ -222,13 +222,21 @@ fn pazy_spec(dir: &std::path::Path, flow: &str, step: f64, extra: &str) -> barch
 }
 
 fn evaluate_all(spec: &barchain::sweep::SweepSpec) -> (Case, barchain::sweep::Designs, Vec<barchain::sweep::DesignResult>) {
+    let (case, designs, rows, _) = evaluate_all_timed(spec);
+    (case, designs, rows)
+}
+
+/// [`evaluate_all`] with the evaluator's per-phase worker-seconds.
+fn evaluate_all_timed(spec: &barchain::sweep::SweepSpec) -> (Case, barchain::sweep::Designs, Vec<barchain::sweep::DesignResult>, Vec<(&'static str, f64)>) {
     let base_case = Case::load(spec.case_path()).unwrap();
     let base = spec.validate_fields(|f| base_case.get(f).map_err(|e| e.to_string())).unwrap();
     let designs = barchain::sweep::Designs::new(spec, &base).unwrap();
     let evaluator = barchain::sweep::engine::Evaluator::new(spec, base_case.clone(), &designs).unwrap();
     let all: Vec<usize> = (0..designs.len()).collect();
     let rows = evaluator.evaluate(&all, &barchain::screen::CpuScreener).unwrap();
-    (base_case, designs, rows)
+    let times = evaluator.times.seconds().to_vec();
+    drop(evaluator);
+    (base_case, designs, rows, times)
 }
 
 #[test]
@@ -258,7 +266,10 @@ fn a_sweep_checks_modal_convergence_and_finds_pazy_sst_unconverged() {
     // §V: Pazy SST with 3 modes flutters at 84.5 m/s (2B), with 6 at 68.8 m/s (1T).
     let dir = tempfile::tempdir().unwrap();
     let spec = pazy_spec(dir.path(), "unsteady", 5.0, "check_modes = 12");
-    let (_, _, rows) = evaluate_all(&spec);
+    let (_, _, rows, times) = evaluate_all_timed(&spec);
+    // The re-runs are timed in their own phase, so the manifest's split accounts for them.
+    let check_time = times.iter().find(|(phase, _)| *phase == "modes_check").map(|p| p.1);
+    assert!(check_time.is_some_and(|t| t > 0.0), "modes_check time {check_time:?}");
     let checked = rows.iter().filter(|r| r.flags.contains(&barchain::sweep::Flag::ModesChecked)).count();
     let unconverged = rows.iter().filter(|r| r.flags.contains(&barchain::sweep::Flag::ModesUnconverged)).count();
     assert_eq!(checked, 12);

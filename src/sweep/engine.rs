@@ -52,9 +52,10 @@ pub struct Evaluator<'a> {
     pub times: PhaseTimes,
 }
 
-/// Time spent per phase by all workers together (CPU seconds, so they can exceed the wall
-/// time on several cores; the screen, one batch per chunk, counts its wall time), and the work
-/// done: the manifest's throughput figures.
+/// Time spent per phase by all workers together — worker-seconds: each worker's wall time in
+/// the phase, summed, so they can exceed the wall time on several cores and equal the CPU time
+/// only while every worker has a core to itself (the batched GPU screen, one batch per chunk,
+/// counts its wall time) — and the work done: the manifest's throughput figures.
 #[derive(Default, Debug)]
 pub struct PhaseTimes {
     modes_ns: AtomicU64,
@@ -63,6 +64,7 @@ pub struct PhaseTimes {
     screen_eigenproblems: AtomicU64,
     core_designs: AtomicU64,
     gradient_ns: AtomicU64,
+    modes_check_ns: AtomicU64,
 }
 
 impl PhaseTimes {
@@ -70,11 +72,11 @@ impl PhaseTimes {
         counter.fetch_add(since.elapsed().as_nanos() as u64, Ordering::Relaxed);
     }
 
-    /// `(phase, CPU seconds)` for modes (with the modal model), screen, stability core and
-    /// gradients.
-    pub fn seconds(&self) -> [(&'static str, f64); 4] {
+    /// `(phase, worker-seconds)` for modes (with the modal model), screen, stability core,
+    /// gradients and the modal-convergence re-runs (`check_modes`).
+    pub fn seconds(&self) -> [(&'static str, f64); 5] {
         let s = |c: &AtomicU64| c.load(Ordering::Relaxed) as f64 * 1e-9;
-        [("modes", s(&self.modes_ns)), ("screen", s(&self.screen_ns)), ("refine", s(&self.core_ns)), ("gradient", s(&self.gradient_ns))]
+        [("modes", s(&self.modes_ns)), ("screen", s(&self.screen_ns)), ("refine", s(&self.core_ns)), ("gradient", s(&self.gradient_ns)), ("modes_check", s(&self.modes_check_ns))]
     }
 
     /// Screen eigenproblems solved and designs analysed by the stability core.
@@ -268,7 +270,10 @@ impl<'a> Evaluator<'a> {
         }
         if self.check_every.is_some_and(|every| every > 0 && index.is_multiple_of(every)) {
             row.flags.push(Flag::ModesChecked);
-            if self.modes_unconverged(index, &row)? {
+            let started = Instant::now();
+            let unconverged = self.modes_unconverged(index, &row);
+            PhaseTimes::add(&self.times.modes_check_ns, started);
+            if unconverged? {
                 row.flags.push(Flag::ModesUnconverged);
             }
         }

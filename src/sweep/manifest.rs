@@ -57,8 +57,10 @@ pub struct Manifest {
     /// Row counts, filled in by [`super::DatasetWriter::finish`] (or the merge).
     pub counts: Counts,
     /// Timings by phase, seconds: `total` and `evaluate` (wall clock), `write` (wall clock of
-    /// the chunk writes), `screen` (wall clock of the screen batches), `modes`, `refine`,
-    /// `gradient` (CPU seconds of all workers together).
+    /// the chunk writes), and by phase in worker-seconds (each worker's wall time in the phase,
+    /// summed over workers: the CPU time when every worker has a core to itself, more when
+    /// they share cores) `modes`, `screen`, `refine`, `gradient`, `modes_check` (the re-runs
+    /// with twice the modes).
     pub timings_s: BTreeMap<String, f64>,
     /// Warnings about the spec against its case ([`SweepSpec::unscaled_axis_warnings`]), also
     /// printed when the run starts.

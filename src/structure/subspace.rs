@@ -3,10 +3,11 @@
 //! pairs are close enough for [`refine`] (inverse iteration at each Ritz value, then the
 //! certificate that they are the lowest modes).
 
-use super::banded::{assemble, spring_deformations, Band};
-use super::refine::refine;
+use super::banded::{assemble, from_joint, spring_deformations, Band};
+use super::nearby::lowest_modes_near;
+use super::refine::{certify, refine};
 use super::{BarChain, ModeError};
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 /// Subspace-iteration cap.
 const MAX_ITERATIONS: usize = 500;
@@ -15,7 +16,7 @@ const MAX_ITERATIONS: usize = 500;
 /// fails (a Ritz pair went to another mode, or one is missing) waits for a 1000× smaller change.
 const REFINE_FROM: f64 = 1e-1;
 /// Relative change of the Ritz values at which the subspace has converged: a refinement that
-/// fails then is an error.
+/// fails then (or a second time) hands over to [`lowest_modes_exactly`].
 const TOLERANCE: f64 = 1e-12;
 
 /// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
@@ -116,6 +117,7 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     let tracked = (count + 1).min(block);
     let mut previous = vec![f64::INFINITY; tracked];
     let mut refine_from = REFINE_FROM;
+    let mut failed = false;
     let mut y = vec![0.0; size * block];
     for _ in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
@@ -139,14 +141,33 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
                 Ok(modes) => {
                     return Ok(modes);
                 }
-                Err(e) if change <= TOLERANCE => return Err(e),
+                // A second failure, or one from a converged subspace: the joint-variable
+                // factors are the limit (n ≳ 20 000, where they are only ≈ 10 % accurate).
+                Err(_) if failed || change <= TOLERANCE => return lowest_modes_exactly(chain, &k, &m, &x, count),
                 // Rayleigh-quotient iteration went to another mode, or a mode is still missing
                 // from the subspace: iterate on.
-                Err(_) => refine_from = change * 1e-3,
+                Err(_) => (failed, refine_from) = (true, change * 1e-3),
             }
         }
     }
-    Err(ModeError::NotConverged { solver: "banded subspace iteration", iterations: MAX_ITERATIONS })
+    lowest_modes_exactly(chain, &k, &m, &x, count)
+}
+
+/// The lowest `count` modes when the joint-variable factors are too inaccurate for [`refine`]:
+/// subspace iteration in spring-deformation coordinates ([`lowest_modes_near`], where `K = I`
+/// exactly and the rounding does not grow with n) from the Ritz vectors, one mode more than
+/// retained, whose Ritz value bounds the next eigenvalue for the certificate ([`certify`]).
+fn lowest_modes_exactly(chain: &BarChain, k: &Band, m: &Band, ritz_vectors: &DMatrix<f64>, count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+    let columns = (count + 1).min(ritz_vectors.ncols());
+    let mut start = DMatrix::zeros(ritz_vectors.nrows(), columns);
+    for c in 0..columns {
+        start.set_column(c, &DVector::from_vec(from_joint(chain, ritz_vectors.column(c).as_slice())));
+    }
+    let (values, shapes) = lowest_modes_near(chain, &start)?;
+    let next = values.get(count).copied();
+    let (values, shapes) = (values[..count].to_vec(), shapes.columns(0, count).into_owned());
+    certify(chain, k, m, &values, &shapes, next)?;
+    Ok((values, shapes))
 }
 
 /// Eigenpairs of a small symmetric matrix, ascending.

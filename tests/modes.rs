@@ -505,3 +505,27 @@ fn banded_modes_equal_the_dense_ones_on_random_designs() {
         }
     }
 }
+
+#[test]
+fn goland_and_loring_at_20000_segments_are_certified_and_on_the_richardson_line_of_5000_and_10000() {
+    // Regression: at n = 20 000 the joint-variable factors are only ≈ 10 % accurate, the
+    // Goland 1T refinement converged to a mixture (ω² ≈ 4 600 between 1B and 1T) and the
+    // solver gave up after 500 subspace iterations. Reference: the frequencies converge as
+    // O(1/n) (§S5), so f(20 000) ≈ f(10 000) + (f(10 000) − f(5 000))/2; the O(1/n²) term
+    // left is ≈ 1e-8 relative (it predicts f(10 000) from 1 000 and 5 000 to 1e-7). The
+    // previous solver's 20 000-segment modes were 2.3e-5 (Goland 1B) off this line.
+    for file in ["goland.toml", "loring.toml"] {
+        let case = load(file);
+        let [coarse, fine, finest] = [5_000, 10_000, 20_000].map(|n| modes(&case, n, 3, ModeSolver::Banded));
+        for c in 0..3 {
+            let (a, b) = (hz(coarse.omega[c]), hz(fine.omega[c]));
+            let predicted = b + 0.5 * (b - a);
+            let error = hz(finest.omega[c]) / predicted - 1.0;
+            println!("{file} mode {}: {} Hz, Richardson {predicted} Hz, {error:.1e}", c + 1, hz(finest.omega[c]));
+            assert!(error.abs() < 1e-7, "{file} mode {}: {} Hz against {predicted} Hz ({error:e})", c + 1, hz(finest.omega[c]));
+        }
+        let chain = BarChain::from_case(&case, 20_000);
+        let defect = orthonormality_defect(&chain, &finest);
+        assert!(defect < 1e-10, "{file}: RᵀMR − I = {defect:e}");
+    }
+}

@@ -182,3 +182,35 @@ fn symmetric_eigen_ascending(a: DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>)
     let sorted = DMatrix::from_fn(v.nrows(), v.ncols(), |r, c| v[(r, order[c])]);
     Ok((values, sorted))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::Case;
+    use crate::structure::banded::to_joint;
+    use crate::structure::{ModeSolver, Modes};
+
+    #[test]
+    fn the_exact_finish_from_rough_ritz_vectors_gives_the_dense_modes() {
+        // The path taken where the refinement fails (n ≳ 20 000), here at n = 200 against the
+        // dense reference: start from the dense shapes of modes 1 … count + 1 spoiled by 1e-2.
+        for (name, count) in [("goland.toml", 3), ("pazy.toml", 3), ("loring.toml", 6)] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases").join(name);
+            let chain = BarChain::from_case(&Case::load(&path).expect("case"), 200);
+            let dense = Modes::compute(&chain, count + 1, ModeSolver::Dense).expect("dense");
+            let size = dense.shapes.nrows();
+            let ritz = DMatrix::from_fn(size, count + 1, |r, c| {
+                let spoiled: Vec<f64> = (0..size).map(|i| dense.shapes[(i, c)] + 1e-2 * dense.shapes[(i, (c + 1) % (count + 1))]).collect();
+                to_joint(&chain, &spoiled)[r]
+            });
+            let (k, m) = assemble(&chain);
+            let (values, shapes) = lowest_modes_exactly(&chain, &k, &m, &ritz, count).unwrap_or_else(|e| panic!("{name}: {e}"));
+            for c in 0..count {
+                let frequency = (values[c].sqrt() / dense.omega[c] - 1.0).abs();
+                let (a, b) = (shapes.column(c), dense.shapes.column(c));
+                let shape = (a - b * a.dot(&b).signum()).amax() / b.amax();
+                assert!(frequency < 1e-12 && shape < 1e-9, "{name} mode {}: frequency {frequency:e}, shape {shape:e}", c + 1);
+            }
+        }
+    }
+}

@@ -167,20 +167,21 @@ impl Ldlt {
     fn factor(k: &Band, m: &Band, sigma: f64) -> Option<Ldlt> {
         let size = k.band.len();
         let mut f = Ldlt { l: vec![[0.0; HALF_BAND + 1]; size], pivots: vec![0.0; size], negative: 0 };
-        for i in 0..size {
+        for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
             let lo = i.saturating_sub(HALF_BAND);
-            // `scaled[d] = L[i][i−d] D_{i−d}` of this row.
-            let mut scaled = [0.0; HALF_BAND + 1];
-            let mut d = k.band[i][0] - sigma * m.band[i][0];
-            for j in lo..i {
-                let mut t = k.band[i][i - j] - sigma * m.band[i][i - j];
+            // `scaled[d] = L[i][i−d] D_{i−d}` of this row; `row` its `L` entries.
+            let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
+            let mut d = kr[0] - sigma * mr[0];
+            for (j, (lj, pivot)) in f.l[lo..i].iter().zip(&f.pivots[lo..i]).enumerate().map(|(o, r)| (lo + o, r)) {
+                let mut t = kr[i - j] - sigma * mr[i - j];
                 for q in lo..j {
-                    t -= scaled[i - q] * f.l[j][j - q];
+                    t -= scaled[i - q] * lj[j - q];
                 }
                 scaled[i - j] = t;
-                f.l[i][i - j] = t / f.pivots[j];
-                d -= t * f.l[i][i - j];
+                row[i - j] = t / pivot;
+                d -= t * row[i - j];
             }
+            f.l[i] = row;
             if d == 0.0 || !d.is_finite() {
                 return None;
             }

@@ -45,7 +45,9 @@ pub(crate) type StripCoefficients = [[[f64; 3]; 3]; OPERATORS];
 /// copy of the strip theory (the coefficients are read off it).
 pub(crate) struct AeroSensitivity {
     motion: DMatrix<f64>,
-    /// `[W Z | Wᵀ Z]` of each operator side by side (`3n × 2·5·n_r`).
+    /// Which operators are formed (the others' derivatives are left zero).
+    used: [bool; OPERATORS],
+    /// `[W Z | Wᵀ Z]` of each used operator side by side (`3n × 2·u·n_r`, `u` used operators).
     weighted: DMatrix<f64>,
 }
 
@@ -61,36 +63,45 @@ fn block_product(coefficients: &[StripCoefficients], k: usize, transposed: bool,
 }
 
 impl AeroSensitivity {
-    /// Prepared from the base strip coefficients and the strip motions of the base modes.
-    pub(crate) fn new(coefficients: &[StripCoefficients], motion: DMatrix<f64>) -> AeroSensitivity {
+    /// Prepared from the base strip coefficients and the strip motions of the base modes, for
+    /// the operators marked in `used` (those a flow model and the divergence pencil read).
+    pub(crate) fn new(coefficients: &[StripCoefficients], motion: DMatrix<f64>, used: [bool; OPERATORS]) -> AeroSensitivity {
         let nr = motion.ncols();
-        let mut weighted = DMatrix::zeros(motion.nrows(), 2 * OPERATORS * nr);
-        for k in 0..OPERATORS {
-            block_product(coefficients, k, false, &motion, &mut weighted, k * nr);
-            block_product(coefficients, k, true, &motion, &mut weighted, (OPERATORS + k) * nr);
+        let count = used.iter().filter(|&&u| u).count();
+        let mut weighted = DMatrix::zeros(motion.nrows(), 2 * count * nr);
+        for (slot, k) in slots(used) {
+            block_product(coefficients, k, false, &motion, &mut weighted, slot * nr);
+            block_product(coefficients, k, true, &motion, &mut weighted, (count + slot) * nr);
         }
-        AeroSensitivity { motion, weighted }
+        AeroSensitivity { motion, used, weighted }
     }
 
-    /// The derivatives of the five operators for a change `d_motion` of the strip motions
-    /// (`None`: the modes do not move) and `d_coefficients` of the strip coefficients (`None`:
-    /// the strip data do not change), both per unit parameter.
+    /// The derivatives of the five operators (zero where not used) for a change `d_motion` of
+    /// the strip motions (`None`: the modes do not move) and `d_coefficients` of the strip
+    /// coefficients (`None`: the strip data do not change), both per unit parameter.
     pub(crate) fn derivative(&self, d_motion: Option<&DMatrix<f64>>, d_coefficients: Option<&[StripCoefficients]>) -> [DMatrix<f64>; OPERATORS] {
         let nr = self.motion.ncols();
+        let count = self.weighted.ncols() / (2 * nr.max(1));
         let mut out: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
+        let used = || slots(self.used);
         if let Some(dz) = d_motion {
             let p = dz.tr_mul(&self.weighted);
-            for (k, d) in out.iter_mut().enumerate() {
-                *d += p.columns(k * nr, nr) + p.columns((OPERATORS + k) * nr, nr).transpose();
+            for (slot, k) in used() {
+                out[k] += p.columns(slot * nr, nr) + p.columns((count + slot) * nr, nr).transpose();
             }
         }
         if let Some(dc) = d_coefficients {
             let mut dwz = DMatrix::zeros(self.motion.nrows(), nr);
-            for (k, d) in out.iter_mut().enumerate() {
+            for (_, k) in used() {
                 block_product(dc, k, false, &self.motion, &mut dwz, 0);
-                *d += self.motion.tr_mul(&dwz);
+                out[k] += self.motion.tr_mul(&dwz);
             }
         }
         out
     }
+}
+
+/// `(slot, operator)` of the used operators, in order.
+fn slots(used: [bool; OPERATORS]) -> impl Iterator<Item = (usize, usize)> {
+    (0..OPERATORS).filter(move |&k| used[k]).enumerate()
 }

@@ -118,12 +118,11 @@ pub(crate) fn gradients_at(wing: &WingModel, theory: StripTheory, flow: Flow, po
         }
         found
     });
-    let mut linearisation = Linearisation::new(wing, theory);
+    let mut linearisation = Linearisation::new(wing, theory, flow);
     let mut entries = Vec::new();
     for p in parameters {
-        let h = p.step(&wing.case)?;
+        let (h, moved) = p.stepped(&wing.case)?;
         let mut s = Sensitivity::default();
-        let moved = [p.moved(&wing.case, h)?, p.moved(&wing.case, -h)?];
         let change = match moved.iter().zip([h, -h]).find_map(|(c, delta)| c.validate().err().map(|e| (delta, e))) {
             Some((delta, e)) => Err(format!("a step of {delta:.3e} leaves the valid range ({e})")),
             None if flutter.is_none() && divergence.is_none() => Err(String::new()),

@@ -5,7 +5,7 @@
 //! of the modal model between `p ± h`.
 
 use super::MODE_STEP;
-use crate::aero::{motions, strip_coefficients, AeroSensitivity, ModalAero, Scaling, StripCoefficients, StripTheory};
+use crate::aero::{motions, strip_coefficients, AeroSensitivity, ModalAero, Scaling, StripCoefficients, StripTheory, OPERATORS};
 use crate::case::Case;
 use crate::flutter::{Flow, ModalModel};
 use crate::structure::{BarChain, ModalStructure, ModeDerivative, ModeError, ModeSensitivity};
@@ -62,13 +62,16 @@ impl ModelChange {
 pub(super) struct Linearisation<'a> {
     wing: &'a WingModel,
     theory: StripTheory,
+    /// The strip operators the flow's state matrix and the divergence pencil read (§F1):
+    /// `M_0`, `C_1`, `K_2^c` and `C_1^c` (unsteady) or its SQU form; the other's change is zero.
+    used: [bool; OPERATORS],
     modes: Option<Result<ModeSensitivity, ModeError>>,
     aero: Option<AeroSensitivity>,
 }
 
 impl<'a> Linearisation<'a> {
-    pub(super) fn new(wing: &'a WingModel, theory: StripTheory) -> Linearisation<'a> {
-        Linearisation { wing, theory, modes: None, aero: None }
+    pub(super) fn new(wing: &'a WingModel, theory: StripTheory, flow: Flow) -> Linearisation<'a> {
+        Linearisation { wing, theory, used: [true, true, flow == Flow::Unsteady, flow == Flow::Squ, true], modes: None, aero: None }
     }
 
     /// The model's change along the parameter whose cases at `p ± h` are `moved`, or why it has
@@ -120,7 +123,7 @@ impl<'a> Linearisation<'a> {
             let [plus, minus] = [0, 1].map(|i| strip_coefficients(&moved[i], &chains[i], &scalings[i]));
             difference(&plus, &minus, h)
         });
-        let aero = self.aero.get_or_insert_with(|| AeroSensitivity::new(&strip_coefficients(&base.case, &base.chain, &base.scaling), motions(&base.chain, &base.modes.shapes)));
+        let aero = self.aero.get_or_insert_with(|| AeroSensitivity::new(&strip_coefficients(&base.case, &base.chain, &base.scaling), motions(&base.chain, &base.modes.shapes), self.used));
         let d_motion = modes.as_ref().map(|d| motions(&base.chain, &d.shapes));
         let [m0, c1, c1c, c1c_squ, k2c] = aero.derivative(d_motion.as_ref(), d_coefficients.as_deref());
         let structure = structure_derivative(base, moved, modes.as_ref(), h);
@@ -128,6 +131,7 @@ impl<'a> Linearisation<'a> {
         let zero = DMatrix::zeros(model.n_modes(), model.n_modes());
         let s = modes.as_ref().map_or_else(|| zero.clone(), |d| d.in_span.clone());
         let moved_in_span = |x: &DMatrix<f64>, dx: &DMatrix<f64>| dx - s.transpose() * x - x * &s;
+        let operator = |k: usize, x: &DMatrix<f64>, dx: &DMatrix<f64>| if self.used[k] { moved_in_span(x, dx) } else { zero.clone() };
         let d_total_mass = moved_in_span(&model.structure.mass, &zero) - moved_in_span(&model.aero.mass, &m0);
         let derivative = ModalModel::new(
             ModalStructure {
@@ -138,8 +142,8 @@ impl<'a> Linearisation<'a> {
             ModalAero {
                 mass: model.aero.mass.clone(),
                 damping: moved_in_span(&model.aero.damping, &c1),
-                circulatory_damping: moved_in_span(&model.aero.circulatory_damping, &c1c),
-                circulatory_damping_squ: moved_in_span(&model.aero.circulatory_damping_squ, &c1c_squ),
+                circulatory_damping: operator(2, &model.aero.circulatory_damping, &c1c),
+                circulatory_damping_squ: operator(3, &model.aero.circulatory_damping_squ, &c1c_squ),
                 circulatory_stiffness: moved_in_span(&model.aero.circulatory_stiffness, &k2c),
                 lift_deficiency: model.aero.lift_deficiency.clone(),
                 reference_chord_m: model.aero.reference_chord_m,
@@ -210,7 +214,7 @@ mod tests {
         // (the route of §G5, O(h²) ≈ 1e-8), both in the basis transported out of the retained
         // span: state matrix at 150 m/s and divergence pencil.
         let wing = goland();
-        let mut lin = Linearisation::new(&wing, StripTheory::Sst);
+        let mut lin = Linearisation::new(&wing, StripTheory::Sst, Flow::Unsteady);
         let sensitivity = wing.modes.sensitivity(&wing.chain).unwrap();
         for name in ["structure.EI", "structure.GJ", "structure.mass+structure.inertia", "structure.x_cg", "structure.x_ea", "density", "wing.sweep_deg"] {
             let p = Parameter::parse(name, &wing.case).unwrap();
@@ -249,7 +253,7 @@ mod tests {
         // An exactly zero pivot of the Nelson system (an exactly repeated frequency, §G5) gives a
         // reason for `gradient_nonsmooth`, never an error that would end the analysis.
         let wing = goland();
-        let mut lin = Linearisation { wing: &wing, theory: StripTheory::Sst, modes: Some(Err(ModeError::Singular)), aero: None };
+        let mut lin = Linearisation { wing: &wing, theory: StripTheory::Sst, used: [true; OPERATORS], modes: Some(Err(ModeError::Singular)), aero: None };
         let p = Parameter::parse("structure.GJ", &wing.case).unwrap();
         let h = p.step(&wing.case).unwrap();
         let moved = [p.moved(&wing.case, h).unwrap(), p.moved(&wing.case, -h).unwrap()];

@@ -76,20 +76,40 @@ impl Parameter {
     /// The step `h` in the parameter's unit: field units for a single field, a relative factor
     /// for a group.
     pub fn step(&self, case: &Case) -> Result<f64, Error> {
-        match self.fields.as_slice() {
-            [field] => Ok(RELATIVE_STEP * natural_scale(field, case.get(field)?, case).unwrap_or(1.0)),
-            _ => Ok(RELATIVE_STEP),
-        }
+        Ok(self.step_at(&self.values(case)?, case))
     }
 
     /// `case` with the parameter moved by `delta` (field units; a group: every field × (1 + delta)).
     pub fn moved(&self, case: &Case, delta: f64) -> Result<Case, Error> {
+        self.moved_from(case, &self.values(case)?, delta)
+    }
+
+    /// The step `h` and `case` moved by `h` and by `−h`, as [`Self::step`] and [`Self::moved`]
+    /// with the fields read once.
+    pub fn stepped(&self, case: &Case) -> Result<(f64, [Case; 2]), Error> {
+        let values = self.values(case)?;
+        let h = self.step_at(&values, case);
+        Ok((h, [self.moved_from(case, &values, h)?, self.moved_from(case, &values, -h)?]))
+    }
+
+    fn values(&self, case: &Case) -> Result<Vec<f64>, Error> {
+        Ok(self.fields.iter().map(|f| case.get(f)).collect::<Result<_, _>>()?)
+    }
+
+    fn step_at(&self, values: &[f64], case: &Case) -> f64 {
+        match (self.fields.as_slice(), values) {
+            ([field], [value]) => RELATIVE_STEP * natural_scale(field, *value, case).unwrap_or(1.0),
+            _ => RELATIVE_STEP,
+        }
+    }
+
+    fn moved_from(&self, case: &Case, values: &[f64], delta: f64) -> Result<Case, Error> {
         let mut out = case.clone();
-        match self.fields.as_slice() {
-            [field] => out.set(field, case.get(field)? + delta)?,
-            group => {
-                for field in group {
-                    out.set(field, case.get(field)? * (1.0 + delta))?;
+        match (self.fields.as_slice(), values) {
+            ([field], [value]) => out.set(field, value + delta)?,
+            (group, values) => {
+                for (field, value) in group.iter().zip(values) {
+                    out.set(field, value * (1.0 + delta))?;
                 }
             }
         }

@@ -18,77 +18,84 @@ pub(super) struct BandLu {
 }
 
 impl BandLu {
-    fn at(&mut self, i: usize, j: usize) -> &mut f64 {
-        &mut self.cols[j][i + 2 * B - j]
-    }
-
-    fn get(&self, i: usize, j: usize) -> f64 {
-        self.cols[j][i + 2 * B - j]
-    }
-
     /// Factor the `size × size` matrix whose entry `(i, j)` (`|i − j| ≤ B`) is `entry(i, j)`.
     pub(super) fn factor(size: usize, entry: impl Fn(usize, usize) -> f64) -> Result<BandLu, ModeError> {
-        let mut lu = BandLu { cols: vec![[0.0; WIDTH]; size], pivots: vec![0; size] };
-        for j in 0..size {
+        // Entry (i, j) of the band is `cols[j][i + 2B − j]`. The storage is padded by zero rows
+        // and 2B zero columns beyond the matrix, so that every elimination step has the fixed
+        // shape of an interior one; the padding never enters a real entry (rows beyond the
+        // matrix are only ever updated, and columns beyond it only updated from themselves).
+        let mut cols = vec![[0.0; WIDTH]; size + 2 * B];
+        for (j, column) in cols[..size].iter_mut().enumerate() {
             for i in j.saturating_sub(B)..(j + B + 1).min(size) {
-                *lu.at(i, j) = entry(i, j);
+                column[i + 2 * B - j] = entry(i, j);
             }
         }
+        let mut pivots = vec![0; size];
         for k in 0..size {
             let last = (k + B).min(size - 1);
-            let right = (k + 2 * B).min(size - 1);
-            let p = (k..=last).max_by(|&a, &b| lu.get(a, k).abs().total_cmp(&lu.get(b, k).abs())).unwrap_or(k);
-            let pivot = lu.get(p, k);
+            // The last of the largest |a_ik|, i = k..=last (as `max_by`).
+            let below = &cols[k][2 * B..=2 * B + last - k];
+            let mut p = 0;
+            for (i, a) in below.iter().enumerate().skip(1) {
+                if a.abs().total_cmp(&below[p].abs()).is_ge() {
+                    p = i;
+                }
+            }
+            let pivot = below[p];
             if pivot == 0.0 || !pivot.is_finite() {
                 return Err(ModeError::Singular);
             }
-            lu.pivots[k] = p;
-            if p != k {
-                for j in k..=right {
-                    let (a, b) = (lu.get(k, j), lu.get(p, j));
-                    *lu.at(k, j) = b;
-                    *lu.at(p, j) = a;
+            pivots[k] = k + p;
+            let step: &mut [[f64; WIDTH]; 2 * B + 1] = (&mut cols[k..=k + 2 * B]).try_into().expect("padded");
+            if p != 0 {
+                for (j, column) in step.iter_mut().enumerate() {
+                    column.swap(2 * B - j, 2 * B - j + p);
                 }
             }
             // Column by column (each a contiguous slice of the band storage): the multipliers
             // `l_i = a_ik / a_kk` in column k, then `a_ij −= l_i a_kj` down each column j > k.
-            let rows = 2 * B + 1..2 * B + 1 + last - k;
+            let (pivot_column, right) = step.split_first_mut().expect("2B + 1 columns");
             let mut multipliers = [0.0; B];
-            for (m, a) in multipliers.iter_mut().zip(&mut lu.cols[k][rows.clone()]) {
+            for (m, a) in multipliers.iter_mut().zip(&mut pivot_column[2 * B + 1..]) {
                 *a /= pivot;
                 *m = *a;
             }
-            for j in k + 1..=right {
-                let column = &mut lu.cols[j];
-                let u = column[k + 2 * B - j];
-                for (a, m) in column[k + 1 + 2 * B - j..=last + 2 * B - j].iter_mut().zip(&multipliers) {
+            for (d, column) in right.iter_mut().enumerate() {
+                // Column j = k + 1 + d: row k at 2B − 1 − d, rows k + 1 ..= k + B below it.
+                let u = column[2 * B - 1 - d];
+                for (a, m) in column[2 * B - d..3 * B - d].iter_mut().zip(&multipliers) {
                     *a -= m * u;
                 }
             }
         }
-        Ok(lu)
+        cols.truncate(size);
+        Ok(BandLu { cols, pivots })
     }
 
     /// Solve `A x = b` in place (column-oriented, as LAPACK's `gbtrs`).
     pub(super) fn solve(&self, x: &mut [f64]) {
         let size = x.len();
+        // `x` at offset 2B, padded by 2B rows above and B below the matrix, so that every column
+        // has the fixed shape of an interior one: the factors' entries in the padding rows are
+        // zero (above) or never read back (below), and the padding is dropped.
+        let mut y = vec![0.0; size + 3 * B];
+        y[2 * B..2 * B + size].copy_from_slice(x);
         for k in 0..size {
-            x.swap(k, self.pivots[k]);
-            let below = (k + B).min(size - 1) - k;
-            let xk = x[k];
-            for (xi, l) in x[k + 1..=k + below].iter_mut().zip(&self.cols[k][2 * B + 1..]) {
-                *xi -= l * xk;
+            y.swap(2 * B + k, 2 * B + self.pivots[k]);
+            let yk = y[2 * B + k];
+            for (yi, l) in y[2 * B + k + 1..3 * B + k + 1].iter_mut().zip(&self.cols[k][2 * B + 1..]) {
+                *yi -= l * yk;
             }
         }
         for k in (0..size).rev() {
             let column = &self.cols[k];
-            x[k] /= column[2 * B];
-            let xk = x[k];
-            let top = k.saturating_sub(2 * B);
-            for (xi, u) in x[top..k].iter_mut().zip(&column[top + 2 * B - k..2 * B]) {
-                *xi -= u * xk;
+            y[2 * B + k] /= column[2 * B];
+            let yk = y[2 * B + k];
+            for (yi, u) in y[k..k + 2 * B].iter_mut().zip(&column[..2 * B]) {
+                *yi -= u * yk;
             }
         }
+        x.copy_from_slice(&y[2 * B..2 * B + size]);
     }
 }
 

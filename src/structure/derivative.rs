@@ -12,16 +12,23 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// The spring stiffnesses' derivatives `dS` (bending, then torsion), differenced from the
+/// chains at `p ± h` (no cancellation of large entries).
+fn spring_derivatives(plus: &BarChain, minus: &BarChain, h: f64) -> Vec<f64> {
+    let pairs = || plus.segments.iter().zip(&minus.segments);
+    let bending = pairs().map(|(a, b)| (a.bending_spring - b.bending_spring) / (2.0 * h));
+    bending.chain(pairs().map(|(a, b)| (a.torsion_spring - b.torsion_spring) / (2.0 * h))).collect()
+}
+
 /// `dK χ` and `χᵀ dK χ` in bar-angle coordinates, where `K = D₁ᵀ S D₁` with `D₁` the unit joint
 /// differences (§S2), so `dK = D₁ᵀ dS D₁` for any parameter: only the spring stiffnesses move,
-/// differenced from the chains at `p ± h` (no cancellation of large entries).
-fn stiffness_derivative_times(plus: &BarChain, minus: &BarChain, h: f64, shape: &[f64]) -> (Vec<f64>, f64) {
-    let n = plus.len();
+/// by `d_spring` ([`spring_derivatives`]).
+fn stiffness_derivative_times(d_spring: &[f64], shape: &[f64]) -> (Vec<f64>, f64) {
+    let n = d_spring.len() / 2;
     let mut out = vec![0.0; 2 * n];
     let mut form = 0.0;
-    for (offset, spring) in [(0, (|s: &super::Segment| s.bending_spring) as fn(&super::Segment) -> f64), (n, |s| s.torsion_spring)] {
-        for (i, (a, b)) in plus.segments.iter().zip(&minus.segments).enumerate() {
-            let dk = (spring(a) - spring(b)) / (2.0 * h);
+    for offset in [0, n] {
+        for (i, dk) in d_spring[offset..offset + n].iter().enumerate() {
             let strain = shape[offset + i] - if i > 0 { shape[offset + i - 1] } else { 0.0 };
             form += dk * strain * strain;
             out[offset + i] += dk * strain;
@@ -116,15 +123,16 @@ impl ModeSensitivity {
         let pairs = || plus.segments.iter().zip(&minus.segments);
         let mass_moves = plus.bodies != minus.bodies || pairs().any(|(a, b)| (a.length, a.mass, a.inertia, a.x_cg) != (b.length, b.mass, b.inertia, b.x_cg));
         let springs_move = pairs().any(|(a, b)| (a.bending_spring, a.torsion_spring) != (b.bending_spring, b.torsion_spring));
+        let d_spring = springs_move.then(|| spring_derivatives(plus, minus, h));
         for (c, mode) in self.modes.iter().enumerate() {
             let x = &mode.shape;
             let dmx: Vec<f64> = match mass_moves {
                 true => plus.mass_times(x).iter().zip(&minus.mass_times(x)).map(|(a, b)| (a - b) / (2.0 * h)).collect(),
                 false => vec![0.0; 2 * n],
             };
-            let (dkx, xdkx) = match springs_move {
-                true => stiffness_derivative_times(plus, minus, h, x),
-                false => (vec![0.0; 2 * n], 0.0),
+            let (dkx, xdkx) = match &d_spring {
+                Some(d) => stiffness_derivative_times(d, x),
+                None => (vec![0.0; 2 * n], 0.0),
             };
             let xdmx = dot(x, &dmx);
             let d_omega_sq = xdkx - mode.omega_sq * xdmx;
@@ -209,7 +217,7 @@ mod tests {
             let (plus, minus) = (chain(field, h), chain(field, -h));
             let y = rough(2 * plus.len());
             let x = from_joint(&chain(field, 0.0), &y);
-            let dk = joint_transpose(&plus, &stiffness_derivative_times(&plus, &minus, h, &x).0);
+            let dk = joint_transpose(&plus, &stiffness_derivative_times(&spring_derivatives(&plus, &minus, h), &x).0);
             let dm: Vec<f64> = plus.mass_times(&x).iter().zip(minus.mass_times(&x)).map(|(a, b)| (a - b) / (2.0 * h)).collect();
             let dm = joint_transpose(&plus, &dm);
             let ((kp, mp), (km, mm)) = (assemble(&chain(field, wide)), assemble(&chain(field, -wide)));

@@ -45,10 +45,18 @@ pub(crate) type StripCoefficients = [[[f64; 3]; 3]; OPERATORS];
 /// copy of the strip theory (the coefficients are read off it).
 pub(crate) struct AeroSensitivity {
     motion: DMatrix<f64>,
-    /// Which operators are formed (the others' derivatives are left zero).
-    used: [bool; OPERATORS],
-    /// `[W Z | Wᵀ Z]` of each used operator side by side (`3n × 2·u·n_r`, `u` used operators).
+    /// The operators formed (the others' derivatives are left zero) and where their blocks lie.
+    blocks: Vec<Block>,
+    /// `W Z` of each formed operator and `Wᵀ Z` of each non-symmetric one, side by side.
     weighted: DMatrix<f64>,
+}
+
+/// One operator's columns in [`AeroSensitivity`]'s `weighted`: `W Z` at `plain`, `Wᵀ Z` at
+/// `transposed` (`None`: every strip's `W` is exactly symmetric, so `Wᵀ Z = W Z`).
+struct Block {
+    operator: usize,
+    plain: usize,
+    transposed: Option<usize>,
 }
 
 /// `W Z` (or `Wᵀ Z`) of one operator's strip coefficients, block by block.
@@ -67,13 +75,25 @@ impl AeroSensitivity {
     /// the operators marked in `used` (those a flow model and the divergence pencil read).
     pub(crate) fn new(coefficients: &[StripCoefficients], motion: DMatrix<f64>, used: [bool; OPERATORS]) -> AeroSensitivity {
         let nr = motion.ncols();
-        let count = used.iter().filter(|&&u| u).count();
-        let mut weighted = DMatrix::zeros(motion.nrows(), 2 * count * nr);
-        for (slot, k) in slots(used) {
-            block_product(coefficients, k, false, &motion, &mut weighted, slot * nr);
-            block_product(coefficients, k, true, &motion, &mut weighted, (count + slot) * nr);
+        // Bitwise, so that `Wᵀ Z` would be `W Z` to the last bit.
+        let symmetric = |k: usize| coefficients.iter().all(|c| (0..3).all(|a| (0..3).all(|b| c[k][a][b].to_bits() == c[k][b][a].to_bits())));
+        let mut width = 0;
+        let mut next = || {
+            width += nr;
+            width - nr
+        };
+        let blocks: Vec<Block> = (0..OPERATORS)
+            .filter(|&k| used[k])
+            .map(|k| Block { operator: k, plain: next(), transposed: (!symmetric(k)).then(&mut next) })
+            .collect();
+        let mut weighted = DMatrix::zeros(motion.nrows(), width);
+        for b in &blocks {
+            block_product(coefficients, b.operator, false, &motion, &mut weighted, b.plain);
+            if let Some(col) = b.transposed {
+                block_product(coefficients, b.operator, true, &motion, &mut weighted, col);
+            }
         }
-        AeroSensitivity { motion, used, weighted }
+        AeroSensitivity { motion, blocks, weighted }
     }
 
     /// The derivatives of the five operators (zero where not used) for a change `d_motion` of
@@ -81,27 +101,20 @@ impl AeroSensitivity {
     /// coefficients (`None`: the strip data do not change), both per unit parameter.
     pub(crate) fn derivative(&self, d_motion: Option<&DMatrix<f64>>, d_coefficients: Option<&[StripCoefficients]>) -> [DMatrix<f64>; OPERATORS] {
         let nr = self.motion.ncols();
-        let count = self.weighted.ncols() / (2 * nr.max(1));
         let mut out: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
-        let used = || slots(self.used);
         if let Some(dz) = d_motion {
             let p = dz.tr_mul(&self.weighted);
-            for (slot, k) in used() {
-                out[k] += p.columns(slot * nr, nr) + p.columns((count + slot) * nr, nr).transpose();
+            for b in &self.blocks {
+                out[b.operator] += p.columns(b.plain, nr) + p.columns(b.transposed.unwrap_or(b.plain), nr).transpose();
             }
         }
         if let Some(dc) = d_coefficients {
             let mut dwz = DMatrix::zeros(self.motion.nrows(), nr);
-            for (_, k) in used() {
-                block_product(dc, k, false, &self.motion, &mut dwz, 0);
-                out[k] += self.motion.tr_mul(&dwz);
+            for b in &self.blocks {
+                block_product(dc, b.operator, false, &self.motion, &mut dwz, 0);
+                out[b.operator] += self.motion.tr_mul(&dwz);
             }
         }
         out
     }
-}
-
-/// `(slot, operator)` of the used operators, in order.
-fn slots(used: [bool; OPERATORS]) -> impl Iterator<Item = (usize, usize)> {
-    (0..OPERATORS).filter(move |&k| used[k]).enumerate()
 }

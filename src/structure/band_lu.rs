@@ -78,8 +78,8 @@ impl BandLu {
         // `x` at offset 2B, padded by 2B rows above and B below the matrix, so that every column
         // has the fixed shape of an interior one: the factors' entries in the padding rows are
         // zero (above) or never read back (below), and the padding is dropped.
-        let mut y = vec![0.0; size + 3 * B];
-        y[2 * B..2 * B + size].copy_from_slice(x);
+        let pad = |rows: usize| std::iter::repeat_n(0.0, rows);
+        let mut y: Vec<f64> = pad(2 * B).chain(x.iter().copied()).chain(pad(B)).collect();
         for k in 0..size {
             y.swap(2 * B + k, 2 * B + self.pivots[k]);
             let yk = y[2 * B + k];

@@ -82,9 +82,13 @@ impl Modes {
                 let omega_sq = self.omega[c] * self.omega[c];
                 let weight = |i: usize| joint[i].abs() * band_entry(&m, i, i).sqrt();
                 let pinned = (0..2 * n).max_by(|&a, &b| weight(a).total_cmp(&weight(b))).unwrap_or(0);
+                // `factor` asks only for entries inside the band.
                 let entry = |i: usize, j: usize| match (i == pinned, j == pinned) {
                     (true, true) => 1.0,
-                    (false, false) => band_entry(&k, i, j) - omega_sq * band_entry(&m, i, j),
+                    (false, false) => {
+                        let (hi, lo) = (i.max(j), i.min(j));
+                        k.band[hi][hi - lo] - omega_sq * m.band[hi][hi - lo]
+                    }
                     _ => 0.0,
                 };
                 let factors = BandLu::factor(2 * n, entry)?;
@@ -136,7 +140,7 @@ impl ModeSensitivity {
             };
             let xdmx = dot(x, &dmx);
             let d_omega_sq = xdkx - mode.omega_sq * xdmx;
-            let f: Vec<f64> = (0..2 * n).map(|i| -(dkx[i] - mode.omega_sq * dmx[i] - d_omega_sq * mode.mass_shape[i])).collect();
+            let f: Vec<f64> = dkx.iter().zip(&dmx).zip(&mode.mass_shape).map(|((k, m), ms)| -(k - mode.omega_sq * m - d_omega_sq * ms)).collect();
             let mut y = joint_transpose(&self.chain, &f);
             y[mode.pinned] = 0.0;
             mode.factors.solve(&mut y);

@@ -529,3 +529,18 @@ fn goland_and_loring_at_20000_segments_are_certified_and_on_the_richardson_line_
         assert!(defect < 1e-10, "{file}: RᵀMR − I = {defect:e}");
     }
 }
+
+#[test]
+fn a_chain_too_long_for_the_banded_factor_is_refused_naming_the_segments_not_as_singular_data() {
+    // Pazy's springs are positive (the case validates), yet at 15 000 segments the joint-variable
+    // Cholesky factor of K fails in rounding (conditioned like n⁴, §S4): the error must say so
+    // and point at `analysis.segments`, not blame the data; 10 000 segments still work.
+    use barchain::structure::ModeError;
+    let case = load("pazy.toml");
+    let chain = BarChain::from_case(&case, 15_000);
+    match Modes::compute(&chain, 3, ModeSolver::Banded) {
+        Err(ModeError::IllConditioned { segments }) => assert_eq!(segments, 15_000),
+        other => panic!("expected IllConditioned, got {:?}", other.map(|m| m.omega)),
+    }
+    assert_eq!(modes(&case, 10_000, 3, ModeSolver::Banded).omega.len(), 3);
+}

@@ -42,6 +42,14 @@ pub enum ModeError {
     /// The stiffness or mass matrix is not positive definite.
     #[error("the structural matrices are singular (zero stiffness or inertia somewhere)")]
     Singular,
+    /// The banded solver's stiffness factor lost positive definiteness in rounding: the springs
+    /// are positive (validated), but the joint-variable `K` of a long chain is conditioned like
+    /// `n⁴` (§S4).
+    #[error("with {segments} segments the bar chain's stiffness matrix is too ill-conditioned for the banded mode solver (its joint-variable Cholesky factor lost positive definiteness in rounding, §S4); use fewer segments (analysis.segments)")]
+    IllConditioned {
+        /// The chain's segment count.
+        segments: usize,
+    },
 }
 
 /// Which eigen-solver extracts the modes (§S4).

@@ -96,7 +96,8 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     let size = 2 * n;
     let block = (count + 2).max(count * 3 / 2).min(size);
     let (k, m) = assemble(chain);
-    let factor = Band { band: k.band.clone() }.cholesky()?;
+    // The springs are positive (case validation), so a failed factor is rounding, not data.
+    let factor = Band { band: k.band.clone() }.cholesky().map_err(|_| ModeError::IllConditioned { segments: n })?;
     // Start from the uniform clamped wing's shapes, alternating bending (w) and torsion (θ)
     // and ordered by wavenumber (§S5), plus a small rough part so no mode is missed: most of
     // the lowest modes are close to one of them, which saves subspace iterations.

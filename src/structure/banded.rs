@@ -131,6 +131,11 @@ impl Band {
     }
 }
 
+/// `aᵀ b` of two shapes (summed in order).
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// Interleaved index of `w_i` and `θ_i`.
 pub(super) fn w(i: usize) -> usize {
     2 * i

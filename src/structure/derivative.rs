@@ -4,13 +4,9 @@
 //! no perturbed eigen-solve.
 
 use super::band_lu::{band_entry, BandLu};
-use super::banded::{assemble, from_joint, joint_transpose, to_joint};
+use super::banded::{assemble, dot, from_joint, joint_transpose, to_joint};
 use super::{BarChain, ModeError, Modes};
 use nalgebra::DMatrix;
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
 
 /// The spring stiffnesses' derivatives `dS` (bending, then torsion), differenced from the
 /// chains at `p ± h` (no cancellation of large entries).

@@ -11,7 +11,7 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{from_joint, joint_transpose, Band, HALF_BAND};
+use super::banded::{dot, from_joint, joint_transpose, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -32,10 +32,6 @@ const FLOOR: f64 = 1e-8;
 const RESIDUAL_TOLERANCE: f64 = 1e-9;
 /// Largest accepted `|χ_iᵀ M χ_j − δ_ij|` of certified modes.
 const ORTHONORMALITY_TOLERANCE: f64 = 1e-8;
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
 
 /// One mode of `(K, M)` by inverse iteration at the shift `sigma` (its Ritz value) from the
 /// joint-variable vector `x`: `ω²` (the Rayleigh quotient, from the strain energy) and the

@@ -3,7 +3,7 @@
 //! pairs are close enough for [`refine`] (inverse iteration at each Ritz value, then the
 //! certificate that they are the lowest modes).
 
-use super::banded::{assemble, from_joint, spring_deformations, Band};
+use super::banded::{assemble, dot, from_joint, spring_deformations, Band};
 use super::nearby::lowest_modes_near;
 use super::refine::{certify, refine};
 use super::{BarChain, ModeError};
@@ -22,10 +22,6 @@ const TOLERANCE: f64 = 1e-12;
 /// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
 fn by_rows(x: &DMatrix<f64>) -> Vec<f64> {
     x.transpose().as_slice().to_vec()
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR applied twice

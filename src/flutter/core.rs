@@ -14,7 +14,11 @@
 //! it) is located the same way. Otherwise the step is halved, down to the floor
 //! `min_step_fraction × U_max`, where it is accepted and an ambiguous pairing is reported — except
 //! that a branch whose nearest candidate is still more than `max_move` separations away is
-//! lost there (its root turned real; the candidate is another root).
+//! lost there (its root turned real; the candidate is another root). After a shorter step is
+//! accepted, the nearest speed rejected on the way is tried again, then the next, up to the
+//! requested one: a step that must shrink `2^k`-fold (a branch lost at a speed the
+//! continuation closes in on) costs about `k` solves, not `k²/2`, since the solver keeps the
+//! roots of the speeds it rejected ([`super::solvers::StateSpace`]).
 //! The pairing is therefore decided on steps over which every root moves little against its
 //! neighbours, whatever the user's speed step.
 //!
@@ -111,6 +115,8 @@ pub fn continue_branches<S: BranchSolver + ?Sized>(
     let mut budget = EVALUATIONS_PER_SPEED * speeds.len();
     let (mut prev_u, mut prev): (f64, Vec<Option<Root>>) = (0.0, starts.into_iter().map(Some).collect());
     for &target in speeds {
+        // Speeds rejected on the way to `target`, nearest last (each below the one before).
+        let mut rejected: Vec<f64> = Vec::new();
         let mut u = target;
         loop {
             let mut next = solver.follow_all(u, &prev)?;
@@ -118,6 +124,7 @@ pub fn continue_branches<S: BranchSolver + ?Sized>(
             out.budget_exhausted |= budget == 0;
             let forced = u - prev_u <= floor || budget == 0;
             if !forced && !step_is_good(&prev, &next, u - prev_u, params) {
+                rejected.push(u);
                 u = 0.5 * (prev_u + u);
                 continue;
             }
@@ -138,7 +145,7 @@ pub fn continue_branches<S: BranchSolver + ?Sized>(
             if u == target {
                 break;
             }
-            u = target;
+            u = rejected.pop().unwrap_or(target);
         }
     }
     Ok(out)

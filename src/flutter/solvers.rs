@@ -72,10 +72,11 @@ pub fn state_eigenvalues(model: &ModalModel, flow: Flow, speed_m_s: f64) -> Resu
     real_eigenvalues(&a)
 }
 
-/// Speeds whose roots a [`StateSpace`] keeps: the continuation asks again for the end of a
-/// rejected step after each shorter step it accepts, and the hump search and the extremes ask
-/// again at a speed just solved ([`super::core`]).
-const CACHED_SPEEDS: usize = 4;
+/// Speeds whose roots a [`StateSpace`] keeps: the continuation asks again for every speed it
+/// rejected on the way to a requested one (one per halving: about 20 from a 20 m/s step down
+/// to the 1e-6 floor at 400 m/s) after the shorter steps it accepts, and the hump search and
+/// the extremes ask again at a speed just solved ([`super::core`]).
+const CACHED_SPEEDS: usize = 32;
 
 /// The p method on the state matrix (§F2, §F4): exact damping at every speed.
 pub struct StateSpace<'a> {

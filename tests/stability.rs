@@ -61,7 +61,7 @@ fn check_step_independence(name: &str, theory: StripTheory, methods: &[Method], 
                 let free = tracking_free_onset(&wing, method, top).expect("the scan sees the onset too");
                 assert!(free >= u - 1e-9 && free <= u + 0.0101, "{what}: tracked onset {u} vs tracking-free {free}");
             }
-            for step in [10.0, 5.0, 2.0] {
+            for step in [20.0, 10.0, 5.0, 2.0] {
                 let got = summary(&analyse(&wing.model, method, &speeds(1.0, top, step)).expect("coarse analysis"));
                 println!("{what} step {step}: {got:?} (fine {want:?})");
                 assert_eq!((&got.1, got.2, got.3), (&want.1, want.2, want.3), "{what}, step {step} m/s");
@@ -74,13 +74,13 @@ fn check_step_independence(name: &str, theory: StripTheory, methods: &[Method], 
 }
 
 #[test]
-fn pazy_sst_and_mst_random_designs_give_the_fine_grid_answer_at_steps_up_to_10_m_s() {
+fn pazy_sst_and_mst_random_designs_give_the_fine_grid_answer_at_steps_up_to_20_m_s() {
     check_step_independence("pazy", StripTheory::Sst, &[Method::Pk, Method::SquP], 150.0, 6, 8);
     check_step_independence("pazy", StripTheory::Mst, &[Method::LagStateP, Method::SquP], 150.0, 4, 9);
 }
 
 #[test]
-fn goland_and_loring_random_designs_give_the_fine_grid_answer_at_steps_up_to_10_m_s() {
+fn goland_and_loring_random_designs_give_the_fine_grid_answer_at_steps_up_to_20_m_s() {
     check_step_independence("goland", StripTheory::Sst, &[Method::Pk, Method::SquP], 300.0, 3, 10);
     check_step_independence("goland", StripTheory::Tst, &[Method::LagStateP], 300.0, 2, 11);
     check_step_independence("loring", StripTheory::Tst, &[Method::Pk, Method::SquP], 250.0, 3, 12);
@@ -95,23 +95,25 @@ fn a_hump_narrower_than_a_5_m_s_step_is_found_as_on_a_1_m_s_grid() {
     // issue 8: 5 m/s reported 61.55 m/s (2B); 1 m/s finds the 1T hump at 36.78 m/s (offset 39.86).
     let wing = pazy_design(&["structure.GJ=4.6531566238403315", "structure.EI=5.362594473361969", "structure.point_mass.0.mass=0.06594097898006439"]);
     let fine = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, 1.0)).unwrap();
-    let coarse = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, 5.0)).unwrap();
-    for s in [&fine, &coarse] {
-        let f = s.flutter().unwrap();
-        assert_eq!(f.mode, "1T");
-        assert!((f.speed_m_s - 36.78).abs() < 0.01, "{}", f.speed_m_s);
-        assert!((s.crossings[1].speed_m_s - 39.86).abs() < 0.01);
+    for step in [5.0, 20.0] {
+        let coarse = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, step)).unwrap();
+        for s in [&fine, &coarse] {
+            let f = s.flutter().unwrap();
+            assert_eq!(f.mode, "1T");
+            assert!((f.speed_m_s - 36.78).abs() < 0.01, "step {step}: {}", f.speed_m_s);
+            assert!((s.crossings[1].speed_m_s - 39.86).abs() < 0.01);
+        }
+        let (f, c) = (summary(&fine), summary(&coarse));
+        assert_eq!((&f.1, f.2, f.3), (&c.1, c.2, c.3), "step {step}");
+        assert!((f.0.unwrap() - c.0.unwrap()).abs() < 1e-6, "step {step}");
     }
-    let (f, c) = (summary(&fine), summary(&coarse));
-    assert_eq!((&f.1, f.2, f.3), (&c.1, c.2, c.3));
-    assert!((f.0.unwrap() - c.0.unwrap()).abs() < 1e-6);
 }
 
 #[test]
 fn a_p_k_hump_between_2_m_s_samples_is_found() {
     // issue 8: the sweep at 2 m/s gave 75.69 m/s (2B); the first onset is a 1T hump at 58.93 m/s.
     let wing = pazy_design(&["structure.GJ=5.27", "structure.point_mass.0.mass=0.05075"]);
-    for step in [2.0, 10.0] {
+    for step in [2.0, 10.0, 20.0] {
         let f = analyse(&wing.model, Method::Pk, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
         assert_eq!(f.mode, "1T");
         assert!((f.speed_m_s - 58.93).abs() < 0.01, "step {step}: {}", f.speed_m_s);
@@ -148,7 +150,7 @@ fn every_crossing_of_a_narrow_hump_is_where_a_fine_bisection_puts_it_to_the_tole
     for (overrides, method) in designs {
         let wing = pazy_design(overrides);
         let envelope = |u: f64| max_oscillatory_real(&wing.model, method.flow(), &[u]).unwrap()[0];
-        for step in [5.0, 10.0] {
+        for step in [5.0, 10.0, 20.0] {
             let s = analyse(&wing.model, method, &speeds(1.0, 150.0, step)).unwrap();
             let hump: Vec<_> = s.crossings.iter().take(2).collect();
             assert_eq!(hump.iter().map(|c| (c.mode.as_str(), c.kind)).collect::<Vec<_>>(), [("1T", CrossingKind::Onset), ("1T", CrossingKind::Offset)]);
@@ -165,7 +167,7 @@ fn every_crossing_of_a_narrow_hump_is_where_a_fine_bisection_puts_it_to_the_tole
 fn the_unstable_mode_label_does_not_depend_on_the_step() {
     // issue 8: 50.26 m/s was "1T" at 1 m/s and "2B" at 5 m/s (SQU).
     let wing = pazy_design(&["structure.GJ=4.13015811920166", "structure.EI=5.644731079339981", "structure.point_mass.0.mass=0.031918520212173465"]);
-    for step in [0.05, 1.0, 5.0, 10.0] {
+    for step in [0.05, 1.0, 5.0, 10.0, 20.0] {
         let f = analyse(&wing.model, Method::SquP, &speeds(1.0, 150.0, step)).unwrap().flutter().cloned().unwrap();
         assert_eq!(f.mode, "1T", "step {step}");
         assert!((f.speed_m_s - 50.26).abs() < 0.01, "step {step}: {}", f.speed_m_s);

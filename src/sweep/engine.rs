@@ -25,8 +25,8 @@ use std::time::Instant;
 /// The stability core's base grid in a sweep: every k-th swept speed (and the last), spaced by
 /// at most this much, with at least [`CORE_BASE_SAMPLES`] speeds. The core refines where roots
 /// move, pairings are ambiguous or a zero could hide, so its answer does not depend on the base
-/// step (tests/stability.rs checks steps up to 10 m/s against a 0.05 m/s grid).
-pub(crate) const CORE_BASE_STEP_M_S: f64 = 10.0;
+/// step (tests/stability.rs checks steps up to 20 m/s against a 0.05 m/s grid).
+pub(crate) const CORE_BASE_STEP_M_S: f64 = 20.0;
 /// Fewest speeds of the core's base grid in a sweep (when the swept speeds have that many).
 pub(crate) const CORE_BASE_SAMPLES: usize = 20;
 /// A flutter speed that moves by more than this fraction with twice the modes is unconverged.

@@ -286,3 +286,35 @@ fn hump_probe(ra: &Root, rc: &Root, h: f64) -> Option<f64> {
     }
     Some(if t_max.is_finite() { t_max.clamp(0.1, 0.9) } else { 0.5 })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::solvers::{structural_roots, StateSpace};
+    use super::super::track::{BranchSolver, Root};
+    use crate::flutter::Flow;
+    use crate::{Case, StripTheory, WingModel};
+
+    /// The crossing location's `follow` at a speed the solver does not keep (vectors for the
+    /// near candidates only, the slope for the one chosen) gives bit for bit the root, shape,
+    /// slope and flag of the full solve at that speed (every vector, as the continuation keeps
+    /// them), from seeds at rest (poor matches: several candidates shaped) and just below.
+    #[test]
+    fn follow_with_vectors_for_the_near_candidates_only_is_the_full_solve_bit_for_bit() {
+        let case = Case::load(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/goland.toml").as_ref()).unwrap();
+        let model = WingModel::build(&case, StripTheory::Sst).unwrap().model;
+        let at_rest: Vec<Option<Root>> = structural_roots(&model).into_iter().map(Some).collect();
+        for u in [2.0, 60.0, 137.0, 200.0, 250.0] {
+            let below = StateSpace::new(&model, Flow::Unsteady).follow_all(u - 0.5, &at_rest).unwrap();
+            let seeds = at_rest.iter().flatten().chain(below.iter().flatten().map(|(r, _)| r));
+            for seed in seeds {
+                let near_only = StateSpace::new(&model, Flow::Unsteady).follow(u, seed).unwrap();
+                let full_solver = StateSpace::new(&model, Flow::Unsteady);
+                full_solver.extremes(u).unwrap();
+                let full = full_solver.follow(u, seed).unwrap();
+                let key = |f: &Option<(Root, bool)>| f.as_ref().map(|(r, amb)| (r.s, r.shape.clone(), r.slope, *amb));
+                assert_eq!(key(&near_only), key(&full), "{u} m/s, seed {}", seed.s);
+                assert!(full.is_some_and(|(r, _)| r.slope.is_some()), "{u} m/s: a slope");
+            }
+        }
+    }
+}

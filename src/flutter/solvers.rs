@@ -56,14 +56,41 @@ fn roots_with_slopes(model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, deriv
     let mut roots = Vec::with_capacity(values.len() / 2);
     for s in values.into_iter().filter(|s| s.im > tol) {
         let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
-        let slope = u.and_then(|u| {
-            let (num, den) = (bilinear(&da, u.as_slice(), v.as_slice()), product(u.as_slice(), v.as_slice()));
-            let slope = num / den;
-            (den.norm() > 1e-8 && slope.re.is_finite() && slope.im.is_finite()).then_some(slope)
-        });
-        roots.push(Root { s, shape: v.rows(0, n).into_owned(), slope });
+        roots.push(Root { s, shape: v.rows(0, n).into_owned(), slope: slope(&da, u.as_ref(), &v) });
     }
     Ok(roots)
+}
+
+/// `ds/dU = uᵀ (dA/dU) v / (uᵀ v)` (§F5) from `dA/dU` (column-major) and the right vectors
+/// `v` of `A` and `u` of `Aᵀ`; `None` without `u` or where `uᵀ v` vanishes.
+fn slope(da: &[f64], u: Option<&DVector<C64>>, v: &DVector<C64>) -> Option<C64> {
+    let u = u?;
+    let (num, den) = (bilinear(da, u.as_slice(), v.as_slice()), product(u.as_slice(), v.as_slice()));
+    let slope = num / den;
+    (den.norm() > 1e-8 && slope.re.is_finite() && slope.im.is_finite()).then_some(slope)
+}
+
+/// The oscillatory root of the state matrix `a` that continues `seed` by [`best_match`]'s
+/// choice, with vectors only for the candidates near enough to be chosen
+/// ([`best_match_nearest`]) and `ds/dU` for the one chosen: the root and the flag are those
+/// of [`roots_with_slopes`] followed by [`best_match`].
+fn root_continuing(model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, derivative: &SpeedDerivative, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
+    let tol = model.oscillatory_threshold_rad_s();
+    let (values, vectors) = real_eigen_with_vectors(a)?;
+    let values: Vec<C64> = values.into_iter().filter(|s| s.im > tol).collect();
+    let mut shaped = Vec::new();
+    let found = best_match_nearest(seed, &values, |s| {
+        let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
+        let shape = v.rows(0, model.n_modes()).into_owned();
+        shaped.push((s, v, u));
+        Ok(shape)
+    })?;
+    Ok(found.map(|(mut root, ambiguous)| {
+        if let Some((_, v, u)) = shaped.iter().find(|(s, ..)| *s == root.s) {
+            root.slope = slope(&derivative.at(speed_m_s), u.as_ref(), v);
+        }
+        (root, ambiguous)
+    }))
 }
 
 /// All eigenvalues of the state matrix at one speed (tracking-free checks).
@@ -101,29 +128,42 @@ impl<'a> StateSpace<'a> {
 impl StateSpace<'_> {
     /// Oscillatory roots (`Im s > 0`) at a speed, kept for repeated calls at that speed.
     fn oscillatory_roots(&self, speed_m_s: f64) -> Result<Rc<[Root]>, FlutterError> {
+        if let Some(roots) = self.cached(speed_m_s) {
+            return Ok(roots);
+        }
+        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
+        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        let roots: Rc<[Root]> = roots_with_slopes(self.model, &a, speed_m_s, derivative)?.into();
         let mut cache = self.cache.borrow_mut();
-        let roots = match cache.iter().position(|(u, _)| *u == speed_m_s) {
-            Some(i) => cache.remove(i).ok_or(FlutterError::SingularMass)?.1,
-            None => {
-                let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
-                let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
-                if cache.len() == CACHED_SPEEDS {
-                    cache.pop_front();
-                }
-                roots_with_slopes(self.model, &a, speed_m_s, derivative)?.into()
-            }
-        };
+        if cache.len() == CACHED_SPEEDS {
+            cache.pop_front();
+        }
         cache.push_back((speed_m_s, roots.clone()));
         Ok(roots)
+    }
+
+    /// The kept roots at `speed_m_s`, made the most recent; `None` when not kept.
+    fn cached(&self, speed_m_s: f64) -> Option<Rc<[Root]>> {
+        let mut cache = self.cache.borrow_mut();
+        let i = cache.iter().position(|(u, _)| *u == speed_m_s)?;
+        let entry = cache.remove(i)?;
+        cache.push_back(entry.clone());
+        Some(entry.1)
     }
 }
 
 impl BranchSolver for StateSpace<'_> {
     type Error = FlutterError;
 
+    /// One branch at a time is the crossing location's call (a new speed per iteration, never
+    /// asked again): a speed not kept is solved for the near candidates only and not kept.
     fn follow(&self, speed_m_s: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
-        let oscillatory = self.oscillatory_roots(speed_m_s)?;
-        Ok(best_match(seed, &oscillatory).map(|(i, amb)| (oscillatory[i].clone(), amb)))
+        if let Some(oscillatory) = self.cached(speed_m_s) {
+            return Ok(best_match(seed, &oscillatory).map(|(i, amb)| (oscillatory[i].clone(), amb)));
+        }
+        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
+        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        root_continuing(self.model, &a, speed_m_s, derivative, seed)
     }
 
     fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, FlutterError> {

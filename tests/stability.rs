@@ -62,7 +62,10 @@ fn check_step_independence(name: &str, theory: StripTheory, methods: &[Method], 
                 assert!(free >= u - 1e-9 && free <= u + 0.0101, "{what}: tracked onset {u} vs tracking-free {free}");
             }
             for step in [20.0, 10.0, 5.0, 2.0] {
-                let got = summary(&analyse(&wing.model, method, &speeds(1.0, top, step)).expect("coarse analysis"));
+                // The coarse grid ends at `top` too, as the sweep's base grid does.
+                let mut coarse = speeds(1.0, top, step);
+                coarse.extend((coarse.last() < Some(&top)).then_some(top));
+                let got = summary(&analyse(&wing.model, method, &coarse).expect("coarse analysis"));
                 println!("{what} step {step}: {got:?} (fine {want:?})");
                 assert_eq!((&got.1, got.2, got.3), (&want.1, want.2, want.3), "{what}, step {step} m/s");
                 if let (Some(g), Some(w)) = (got.0, want.0) {

@@ -79,11 +79,11 @@ impl Band {
     #[inline(always)]
     fn mul_rows_fixed<const B: usize>(&self, x: &[f64], y: &mut [f64], b_dyn: usize) {
         let b = if B == 0 { b_dyn } else { B };
-        y.iter_mut().for_each(|v| *v = 0.0);
         for (i, band) in self.band.iter().enumerate() {
             let (done, rest) = y.split_at_mut(i * b);
             let (yi, xi) = (&mut rest[..b], &x[i * b..(i + 1) * b]);
-            yi.iter_mut().zip(xi).for_each(|(y, x)| *y += band[0] * x);
+            // Rows below i are not yet touched: each starts as `0.0 + A_ii x_i`, as if zeroed.
+            yi.iter_mut().zip(xi).for_each(|(y, x)| *y = 0.0 + band[0] * x);
             for d in 1..HALF_BAND.min(i) + 1 {
                 let (a, xd, yd) = (band[d], &x[(i - d) * b..(i - d + 1) * b], &mut done[(i - d) * b..(i - d + 1) * b]);
                 for c in 0..b {
@@ -180,6 +180,28 @@ pub(super) fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
     out
 }
 
+/// A sparse row of at most three (index, coefficient) pairs, kept on the stack.
+#[derive(Clone, Copy)]
+struct Sparse {
+    entries: [(usize, f64); 3],
+    len: usize,
+}
+
+impl Sparse {
+    fn new(first: (usize, f64)) -> Sparse {
+        Sparse { entries: [first; 3], len: 1 }
+    }
+
+    fn push(&mut self, entry: (usize, f64)) {
+        self.entries[self.len] = entry;
+        self.len += 1;
+    }
+
+    fn entries(&self) -> &[(usize, f64)] {
+        &self.entries[..self.len]
+    }
+}
+
 /// Stiffness and mass of the chain in interleaved joint variables (§S2, §S3, §S4 cost note).
 pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let n = chain.len();
@@ -188,7 +210,7 @@ pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let segs = &chain.segments;
     for (i, s) in segs.iter().enumerate() {
         // Δφ_i = φ_i − φ_{i−1}, φ_i = (w_i − w_{i−1}) / l_i, w_{−1} = φ_{−1} = 0.
-        let mut dphi = vec![(w(i), 1.0 / s.length)];
+        let mut dphi = Sparse::new((w(i), 1.0 / s.length));
         if i >= 1 {
             let prev = segs[i - 1].length;
             dphi.push((w(i - 1), -1.0 / s.length - 1.0 / prev));
@@ -196,18 +218,19 @@ pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
                 dphi.push((w(i - 2), 1.0 / prev));
             }
         }
-        k.add_outer(&dphi, s.bending_spring);
-        let mut dtheta = vec![(th(i), 1.0)];
+        k.add_outer(dphi.entries(), s.bending_spring);
+        let mut dtheta = Sparse::new((th(i), 1.0));
         if i >= 1 {
             dtheta.push((th(i - 1), -1.0));
         }
-        k.add_outer(&dtheta, s.torsion_spring);
+        k.add_outer(dtheta.entries(), s.torsion_spring);
         // Midpoint CG: ζ_i − x θ_i with ζ_i = (w_{i−1} + w_i)/2.
-        let mut cg = vec![(w(i), 0.5), (th(i), -s.x_cg)];
+        let mut cg = Sparse::new((w(i), 0.5));
+        cg.push((th(i), -s.x_cg));
         if i >= 1 {
             cg.push((w(i - 1), 0.5));
         }
-        m.add_outer(&cg, s.mass * s.length);
+        m.add_outer(cg.entries(), s.mass * s.length);
         m.add_outer(&[(th(i), 1.0)], s.inertia * s.length);
     }
     for p in &chain.bodies {

@@ -162,44 +162,72 @@ impl Ldlt {
     /// The factors, or `None` when a pivot vanishes or is not finite.
     fn factor(k: &Band, m: &Band, sigma: f64) -> Option<Ldlt> {
         let size = k.band.len();
-        let mut f = Ldlt { l: vec![[0.0; HALF_BAND + 1]; size], pivots: vec![0.0; size], negative: 0 };
+        let mut f = Ldlt { l: Vec::with_capacity(size), pivots: Vec::with_capacity(size), negative: 0 };
         for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
-            let lo = i.saturating_sub(HALF_BAND);
-            // `scaled[d] = L[i][i−d] D_{i−d}` of this row; `row` its `L` entries.
-            let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
-            let mut d = kr[0] - sigma * mr[0];
-            for (j, (lj, pivot)) in f.l[lo..i].iter().zip(&f.pivots[lo..i]).enumerate().map(|(o, r)| (lo + o, r)) {
-                let mut t = kr[i - j] - sigma * mr[i - j];
-                for q in lo..j {
-                    t -= scaled[i - q] * lj[j - q];
-                }
-                scaled[i - j] = t;
-                row[i - j] = t / pivot;
-                d -= t * row[i - j];
-            }
-            f.l[i] = row;
+            // Interior rows with the full band as a constant width, so that the loops unroll.
+            let (row, d) = if i >= HALF_BAND { f.row(i, HALF_BAND, kr, mr, sigma) } else { f.row(i, i, kr, mr, sigma) };
+            f.l.push(row);
             if d == 0.0 || !d.is_finite() {
                 return None;
             }
             f.negative += usize::from(d < 0.0);
-            f.pivots[i] = d;
+            f.pivots.push(d);
         }
         Some(f)
+    }
+
+    /// Row `i` of `L` (its `width` entries left of the diagonal) and its pivot, from the rows
+    /// above: `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for `j = i − width … i − 1` (each sum in
+    /// ascending `q`), `L_ij = t_j / D_j`, `D_i = A_ii − Σ_j t_j L_ij`.
+    #[inline(always)]
+    fn row(&self, i: usize, width: usize, kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
+        // `scaled[e] = L[i][i−e] D_{i−e}` of this row; `row` its `L` entries.
+        let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
+        let mut d = kr[0] - sigma * mr[0];
+        for dj in (1..width + 1).rev() {
+            let (lj, pivot) = (&self.l[i - dj], self.pivots[i - dj]);
+            let mut t = kr[dj] - sigma * mr[dj];
+            for dq in (dj + 1..width + 1).rev() {
+                t -= scaled[dq] * lj[dq - dj];
+            }
+            scaled[dj] = t;
+            row[dj] = t / pivot;
+            d -= t * row[dj];
+        }
+        (row, d)
     }
 
     /// Solve `LDLᵀ x = b` in place.
     fn solve(&self, x: &mut [f64]) {
         let size = x.len();
-        for i in 0..size {
-            let s: f64 = (i.saturating_sub(HALF_BAND)..i).map(|j| self.l[i][i - j] * x[j]).sum();
+        // Each sum in ascending column order, as `Iterator::sum` (from −0.0) on the first rows.
+        for i in 0..size.min(HALF_BAND) {
+            let s: f64 = (0..i).map(|j| self.l[i][i - j] * x[j]).sum();
             x[i] -= s;
+        }
+        for i in HALF_BAND..size {
+            let (l, x) = (&self.l[i], &mut x[i - HALF_BAND..=i]);
+            let mut s = l[HALF_BAND] * x[0];
+            for d in (1..HALF_BAND).rev() {
+                s += l[d] * x[HALF_BAND - d];
+            }
+            x[HALF_BAND] -= s;
         }
         for (v, d) in x.iter_mut().zip(&self.pivots) {
             *v /= d;
         }
         for i in (0..size).rev() {
-            let s: f64 = (i + 1..(i + HALF_BAND + 1).min(size)).map(|j| self.l[j][j - i] * x[j]).sum();
-            x[i] -= s;
+            if i + HALF_BAND < size {
+                let (l, x) = (&self.l[i + 1..=i + HALF_BAND], &mut x[i..=i + HALF_BAND]);
+                let mut s = l[0][1] * x[1];
+                for d in 2..HALF_BAND + 1 {
+                    s += l[d - 1][d] * x[d];
+                }
+                x[0] -= s;
+            } else {
+                let s: f64 = (i + 1..size).map(|j| self.l[j][j - i] * x[j]).sum();
+                x[i] -= s;
+            }
         }
     }
 }

@@ -19,19 +19,46 @@ const REFINE_FROM: f64 = 1e-1;
 /// fails then (or a second time) hands over to [`lowest_modes_exactly`].
 const TOLERANCE: f64 = 1e-12;
 
-/// A block's entries by rows (`X[i][c]` at `i b + c`), the layout of [`Band::mul_rows`].
-fn by_rows(x: &DMatrix<f64>) -> Vec<f64> {
-    x.transpose().as_slice().to_vec()
+/// Buffers reused through one extraction: a block's entries by rows (`X[i][c]` at `i b + c`,
+/// the layout of [`Band::mul_rows`]), its image by rows, and the image as a matrix.
+struct Workspace {
+    rows: Vec<f64>,
+    image: Vec<f64>,
+    product: DMatrix<f64>,
+}
+
+impl Workspace {
+    fn new(size: usize, block: usize) -> Workspace {
+        Workspace { rows: vec![0.0; size * block], image: vec![0.0; size * block], product: DMatrix::zeros(size, block) }
+    }
+
+    /// `image = A X` (by rows).
+    fn times(&mut self, a: &Band, x: &DMatrix<f64>) {
+        let b = x.ncols();
+        for (r, row) in self.rows.chunks_exact_mut(b).enumerate() {
+            row.iter_mut().enumerate().for_each(|(c, v)| *v = x[(r, c)]);
+        }
+        a.mul_rows(&self.rows, &mut self.image, b);
+    }
+}
+
+/// Copy a block stored by rows into the matrix `x`.
+fn from_rows(rows: &[f64], x: &mut DMatrix<f64>) {
+    let b = x.ncols();
+    for (r, row) in rows.chunks_exact(b).enumerate() {
+        row.iter().enumerate().for_each(|(c, v)| x[(r, c)] = *v);
+    }
 }
 
 /// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR applied twice
 /// (`G = XᵀMX = LLᵀ`, `X ← X L⁻ᵀ`), falling back to classical Gram–Schmidt with
 /// re-orthogonalisation when `G` is numerically singular (the first step, where `K⁻¹`
 /// amplifies every column towards the lowest mode).
-fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band) {
+fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band, work: &mut Workspace) {
     for _pass in 0..2 {
-        let mx = band_times(m, x);
-        let gram = x.tr_mul(&mx);
+        work.times(m, x);
+        from_rows(&work.image, &mut work.product);
+        let gram = x.tr_mul(&work.product);
         let gram = (&gram + gram.transpose()) * 0.5;
         let factor = gram.cholesky().map(|c| c.l());
         let well_conditioned = factor.as_ref().is_some_and(|l| {
@@ -47,13 +74,6 @@ fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band) {
             None => return gram_schmidt(x, m),
         }
     }
-}
-
-/// `M X` column by column.
-fn band_times(m: &Band, x: &DMatrix<f64>) -> DMatrix<f64> {
-    let mut out = vec![0.0; x.len()];
-    m.mul_rows(&by_rows(x), &mut out, x.ncols());
-    DMatrix::from_row_slice(x.nrows(), x.ncols(), &out)
 }
 
 /// Classical Gram–Schmidt in the `M` inner product, each column twice; a column that
@@ -115,16 +135,16 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     let mut previous = vec![f64::INFINITY; tracked];
     let mut refine_from = REFINE_FROM;
     let mut failed = false;
-    let mut y = vec![0.0; size * block];
+    let mut work = Workspace::new(size, block);
+    let mut strains = DMatrix::zeros(size, block);
     for _ in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
-        m.mul_rows(&by_rows(&x), &mut y, block);
-        factor.solve_rows(&mut y, block);
-        x = DMatrix::from_row_slice(size, block, &y);
-        m_orthonormalise(&mut x, &m);
+        work.times(&m, &x);
+        factor.solve_rows(&mut work.image, block);
+        from_rows(&work.image, &mut x);
+        m_orthonormalise(&mut x, &m, &mut work);
         // YᵀKY = (GY)ᵀ(GY) from the spring deformations: summing squares avoids the
         // cancellation of xᵀKx with the huge entries of K in joint variables (§S4 conditioning).
-        let mut strains = DMatrix::zeros(size, block);
         for c in 0..block {
             spring_deformations(chain, x.column(c).as_slice(), strains.column_mut(c).as_mut_slice());
         }

@@ -84,12 +84,13 @@ impl Band {
             let (yi, xi) = (&mut rest[..b], &x[i * b..(i + 1) * b]);
             // Rows below i are not yet touched: each starts as `0.0 + A_ii x_i`, as if zeroed.
             yi.iter_mut().zip(xi).for_each(|(y, x)| *y = 0.0 + band[0] * x);
-            for d in 1..HALF_BAND.min(i) + 1 {
-                let (a, xd, yd) = (band[d], &x[(i - d) * b..(i - d + 1) * b], &mut done[(i - d) * b..(i - d + 1) * b]);
-                for c in 0..b {
-                    yi[c] += a * xd[c];
-                    yd[c] += a * xi[c];
-                }
+            // The rows i − width … i − 1 above (the full band a constant width, so it unrolls).
+            let width = HALF_BAND.min(i);
+            let (xs, ys) = (&x[(i - width) * b..i * b], &mut done[(i - width) * b..]);
+            if width == HALF_BAND {
+                mul_rows_above::<B>(band, HALF_BAND, b, xs, ys, yi, xi);
+            } else {
+                mul_rows_above::<B>(band, width, b, xs, ys, yi, xi);
             }
         }
     }
@@ -131,6 +132,22 @@ impl Band {
     }
 }
 
+/// The off-diagonal part of row `i` of [`Band::mul_rows`]: for `d = 1 … width`,
+/// `Y_i += A_{i,i−d} X_{i−d}` and `Y_{i−d} += A_{i,i−d} X_i`, where `xs`, `ys` hold the rows
+/// `i − width … i − 1` and `yi`, `xi` row `i`.
+#[inline(always)]
+fn mul_rows_above<const B: usize>(band: &[f64; HALF_BAND + 1], width: usize, b: usize, xs: &[f64], ys: &mut [f64], yi: &mut [f64], xi: &[f64]) {
+    let b = if B == 0 { b } else { B };
+    for d in 1..width + 1 {
+        let at = (width - d) * b;
+        let (a, xd, yd) = (band[d], &xs[at..at + b], &mut ys[at..at + b]);
+        for c in 0..b {
+            yi[c] += a * xd[c];
+            yd[c] += a * xi[c];
+        }
+    }
+}
+
 /// `aᵀ b` of two shapes (summed in order).
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -157,27 +174,37 @@ pub(super) fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
 
 /// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
 pub(super) fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; 2 * chain.len()];
+    from_joint_into(chain, x, &mut out);
+    out
+}
+
+/// [`from_joint`] into `out` (every entry written).
+pub(super) fn from_joint_into(chain: &BarChain, x: &[f64], out: &mut [f64]) {
     let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
     let mut inboard = 0.0;
     for (i, s) in chain.segments.iter().enumerate() {
         out[i] = (x[w(i)] - inboard) / s.length;
         out[n + i] = x[th(i)];
         inboard = x[w(i)];
     }
-    out
 }
 
 /// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
 pub(super) fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; 2 * chain.len()];
+    joint_transpose_into(chain, g, &mut out);
+    out
+}
+
+/// [`joint_transpose`] into `out` (every entry written).
+pub(super) fn joint_transpose_into(chain: &BarChain, g: &[f64], out: &mut [f64]) {
     let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
     for (i, s) in chain.segments.iter().enumerate() {
         let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
         out[w(i)] = g[i] / s.length - outboard;
         out[th(i)] = g[n + i];
     }
-    out
 }
 
 /// A sparse row of at most three (index, coefficient) pairs, kept on the stack.

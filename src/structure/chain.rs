@@ -195,20 +195,19 @@ impl BarChain {
 
     /// `K χ` of a shape `χ = (φ, θ)` in bar-angle coordinates, `K = D₁ᵀ S D₁` (§S2): each
     /// spring's moment `k Δ` on the angles either side of its joint, from the joint differences
-    /// `Δ` (no large entries cancel).
-    pub(crate) fn stiffness_times(&self, shape: &[f64]) -> Vec<f64> {
+    /// `Δ` (no large entries cancel), into `out` (every entry written).
+    pub(crate) fn stiffness_times_into(&self, shape: &[f64], out: &mut [f64]) {
         let n = self.len();
-        let mut out = vec![0.0; 2 * n];
         for (offset, spring) in [(0, (|s: &Segment| s.bending_spring) as fn(&Segment) -> f64), (n, |s| s.torsion_spring)] {
             for (i, s) in self.segments.iter().enumerate() {
                 let moment = spring(s) * (shape[offset + i] - if i > 0 { shape[offset + i - 1] } else { 0.0 });
-                out[offset + i] += moment;
+                // The first touch of this entry (its outboard neighbour's comes next): as if zeroed.
+                out[offset + i] = 0.0 + moment;
                 if i > 0 {
                     out[offset + i - 1] -= moment;
                 }
             }
         }
-        out
     }
 
     /// `K⁻¹ g` of a generalised force `g` on `χ = (φ, θ)` in bar-angle coordinates (§S2): the

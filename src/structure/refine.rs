@@ -11,7 +11,7 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{dot, from_joint, joint_transpose, Band, HALF_BAND};
+use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -46,18 +46,22 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
     let sign = dot(&step, &x).signum();
     x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
     let mut previous = f64::INFINITY;
+    // The shape, then the step's; the residual.
+    let (mut shape, mut residual) = (vec![0.0; x.len()], vec![0.0; x.len()]);
     for _ in 0..STEPS {
-        let shape = from_joint(chain, &x);
+        from_joint_into(chain, &x, &mut shape);
         let mass = chain.mass_times(&shape);
         let norm = dot(&shape, &mass);
         let (bending, torsion) = chain.strain_energies(&shape);
         let omega_sq = 2.0 * (bending + torsion) / norm;
-        let residual: Vec<f64> = chain.stiffness_times(&shape).iter().zip(&mass).map(|(s, f)| s - omega_sq * f).collect();
-        step = joint_transpose(chain, &residual);
+        chain.stiffness_times_into(&shape, &mut residual);
+        residual.iter_mut().zip(&mass).for_each(|(s, f)| *s -= omega_sq * f);
+        joint_transpose_into(chain, &residual, &mut step);
         factors.solve(&mut step);
         // The step's part along x only rescales it (and carries the solve's error along the
         // mode, amplified by 1/(ω² − σ)): the change is measured without it.
-        let along = dot(&mass, &from_joint(chain, &step)) / norm;
+        from_joint_into(chain, &step, &mut shape);
+        let along = dot(&mass, &shape) / norm;
         let size = x.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
         let change = step.iter().zip(&x).fold(0.0, |a: f64, (d, v)| a.max((d - along * v).abs())) / size;
         if !change.is_finite() {

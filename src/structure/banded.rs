@@ -114,21 +114,40 @@ impl Band {
         for i in 0..n {
             let (done, rest) = x.split_at_mut(i * b);
             let xi = &mut rest[..b];
-            for d in 1..HALF_BAND.min(i) + 1 {
-                let (a, xd) = (self.band[i][d], &done[(i - d) * b..(i - d + 1) * b]);
-                xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
-            }
+            let width = HALF_BAND.min(i);
+            let above = &done[(i - width) * b..];
+            with_width(width, |width| {
+                for d in 1..width + 1 {
+                    let (a, xd) = (self.band[i][d], &above[(width - d) * b..(width - d + 1) * b]);
+                    xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
+                }
+            });
             xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
         }
         for i in (0..n).rev() {
             let (head, later) = x.split_at_mut((i + 1) * b);
             let xi = &mut head[i * b..];
-            for d in 1..HALF_BAND.min(n - 1 - i) + 1 {
-                let (a, xd) = (self.band[i + d][d], &later[(d - 1) * b..d * b]);
-                xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
-            }
+            let width = HALF_BAND.min(n - 1 - i);
+            let (below, later) = (&self.band[i + 1..i + 1 + width], &later[..width * b]);
+            with_width(width, |width| {
+                for d in 1..width + 1 {
+                    let (a, xd) = (below[d - 1][d], &later[(d - 1) * b..d * b]);
+                    xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
+                }
+            });
             xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
         }
+    }
+}
+
+/// `f(width)` for a row's count of band neighbours, with the full band as a compile-time
+/// constant (the interior rows), so that the loops over it unroll.
+#[inline(always)]
+pub(super) fn with_width<T>(width: usize, mut f: impl FnMut(usize) -> T) -> T {
+    if width == HALF_BAND {
+        f(HALF_BAND)
+    } else {
+        f(width)
     }
 }
 

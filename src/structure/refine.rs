@@ -11,7 +11,7 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, Band, HALF_BAND};
+use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, with_width, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -168,8 +168,9 @@ impl Ldlt {
         let size = k.band.len();
         let mut f = Ldlt { l: Vec::with_capacity(size), pivots: Vec::with_capacity(size), negative: 0 };
         for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
-            // Interior rows with the full band as a constant width, so that the loops unroll.
-            let (row, d) = if i >= HALF_BAND { f.row(i, HALF_BAND, kr, mr, sigma) } else { f.row(i, i, kr, mr, sigma) };
+            let width = HALF_BAND.min(i);
+            let (above, pivots) = (&f.l[i - width..], &f.pivots[i - width..]);
+            let (row, d) = with_width(width, |width| Ldlt::row(above, pivots, width, kr, mr, sigma));
             f.l.push(row);
             if d == 0.0 || !d.is_finite() {
                 return None;
@@ -181,15 +182,17 @@ impl Ldlt {
     }
 
     /// Row `i` of `L` (its `width` entries left of the diagonal) and its pivot, from the rows
-    /// above: `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for `j = i − width … i − 1` (each sum in
-    /// ascending `q`), `L_ij = t_j / D_j`, `D_i = A_ii − Σ_j t_j L_ij`.
+    /// `i − width … i − 1` above (`above`, `pivots`): `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for
+    /// `j = i − width … i − 1` (each sum in ascending `q`), `L_ij = t_j / D_j`,
+    /// `D_i = A_ii − Σ_j t_j L_ij`.
     #[inline(always)]
-    fn row(&self, i: usize, width: usize, kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
+    fn row(above: &[[f64; HALF_BAND + 1]], pivots: &[f64], width: usize, kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
+        let (above, pivots) = (&above[..width], &pivots[..width]);
         // `scaled[e] = L[i][i−e] D_{i−e}` of this row; `row` its `L` entries.
         let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
         let mut d = kr[0] - sigma * mr[0];
         for dj in (1..width + 1).rev() {
-            let (lj, pivot) = (&self.l[i - dj], self.pivots[i - dj]);
+            let (lj, pivot) = (&above[width - dj], pivots[width - dj]);
             let mut t = kr[dj] - sigma * mr[dj];
             for dq in (dj + 1..width + 1).rev() {
                 t -= scaled[dq] * lj[dq - dj];

@@ -79,17 +79,18 @@ impl Band {
     #[inline(always)]
     fn mul_rows_fixed<const B: usize>(&self, x: &[f64], y: &mut [f64], b_dyn: usize) {
         let b = if B == 0 { b_dyn } else { B };
-        y.iter_mut().for_each(|v| *v = 0.0);
         for (i, band) in self.band.iter().enumerate() {
             let (done, rest) = y.split_at_mut(i * b);
             let (yi, xi) = (&mut rest[..b], &x[i * b..(i + 1) * b]);
-            yi.iter_mut().zip(xi).for_each(|(y, x)| *y += band[0] * x);
-            for d in 1..HALF_BAND.min(i) + 1 {
-                let (a, xd, yd) = (band[d], &x[(i - d) * b..(i - d + 1) * b], &mut done[(i - d) * b..(i - d + 1) * b]);
-                for c in 0..b {
-                    yi[c] += a * xd[c];
-                    yd[c] += a * xi[c];
-                }
+            // Rows below i are not yet touched: each starts as `0.0 + A_ii x_i`, as if zeroed.
+            yi.iter_mut().zip(xi).for_each(|(y, x)| *y = 0.0 + band[0] * x);
+            // The rows i − width … i − 1 above (the full band a constant width, so it unrolls).
+            let width = HALF_BAND.min(i);
+            let (xs, ys) = (&x[(i - width) * b..i * b], &mut done[(i - width) * b..]);
+            if width == HALF_BAND {
+                mul_rows_above::<B>(band, HALF_BAND, b, xs, ys, yi, xi);
+            } else {
+                mul_rows_above::<B>(band, width, b, xs, ys, yi, xi);
             }
         }
     }
@@ -113,20 +114,55 @@ impl Band {
         for i in 0..n {
             let (done, rest) = x.split_at_mut(i * b);
             let xi = &mut rest[..b];
-            for d in 1..HALF_BAND.min(i) + 1 {
-                let (a, xd) = (self.band[i][d], &done[(i - d) * b..(i - d + 1) * b]);
-                xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
-            }
+            let width = HALF_BAND.min(i);
+            let above = &done[(i - width) * b..];
+            with_width(width, |width| {
+                for d in 1..width + 1 {
+                    let (a, xd) = (self.band[i][d], &above[(width - d) * b..(width - d + 1) * b]);
+                    xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
+                }
+            });
             xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
         }
         for i in (0..n).rev() {
             let (head, later) = x.split_at_mut((i + 1) * b);
             let xi = &mut head[i * b..];
-            for d in 1..HALF_BAND.min(n - 1 - i) + 1 {
-                let (a, xd) = (self.band[i + d][d], &later[(d - 1) * b..d * b]);
-                xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
-            }
+            let width = HALF_BAND.min(n - 1 - i);
+            let (below, later) = (&self.band[i + 1..i + 1 + width], &later[..width * b]);
+            with_width(width, |width| {
+                for d in 1..width + 1 {
+                    let (a, xd) = (below[d - 1][d], &later[(d - 1) * b..d * b]);
+                    xi.iter_mut().zip(xd).for_each(|(s, x)| *s -= a * x);
+                }
+            });
             xi.iter_mut().for_each(|s| *s /= self.band[i][0]);
+        }
+    }
+}
+
+/// `f(width)` for a row's count of band neighbours, with the full band as a compile-time
+/// constant (the interior rows), so that the loops over it unroll.
+#[inline(always)]
+pub(super) fn with_width<T>(width: usize, mut f: impl FnMut(usize) -> T) -> T {
+    if width == HALF_BAND {
+        f(HALF_BAND)
+    } else {
+        f(width)
+    }
+}
+
+/// The off-diagonal part of row `i` of [`Band::mul_rows`]: for `d = 1 … width`,
+/// `Y_i += A_{i,i−d} X_{i−d}` and `Y_{i−d} += A_{i,i−d} X_i`, where `xs`, `ys` hold the rows
+/// `i − width … i − 1` and `yi`, `xi` row `i`.
+#[inline(always)]
+fn mul_rows_above<const B: usize>(band: &[f64; HALF_BAND + 1], width: usize, b: usize, xs: &[f64], ys: &mut [f64], yi: &mut [f64], xi: &[f64]) {
+    let b = if B == 0 { b } else { B };
+    for d in 1..width + 1 {
+        let at = (width - d) * b;
+        let (a, xd, yd) = (band[d], &xs[at..at + b], &mut ys[at..at + b]);
+        for c in 0..b {
+            yi[c] += a * xd[c];
+            yd[c] += a * xi[c];
         }
     }
 }
@@ -157,27 +193,59 @@ pub(super) fn to_joint(chain: &BarChain, shape: &[f64]) -> Vec<f64> {
 
 /// The shape `χ = T x` of joint variables `x`: `φ_i = (w_i − w_{i−1})/l_i`.
 pub(super) fn from_joint(chain: &BarChain, x: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; 2 * chain.len()];
+    from_joint_into(chain, x, &mut out);
+    out
+}
+
+/// [`from_joint`] into `out` (every entry written).
+pub(super) fn from_joint_into(chain: &BarChain, x: &[f64], out: &mut [f64]) {
     let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
     let mut inboard = 0.0;
     for (i, s) in chain.segments.iter().enumerate() {
         out[i] = (x[w(i)] - inboard) / s.length;
         out[n + i] = x[th(i)];
         inboard = x[w(i)];
     }
-    out
 }
 
 /// `Tᵀ g` for a generalised force `g` on `χ = (φ, θ)`: `(Tᵀg)_{w_i} = g_i/l_i − g_{i+1}/l_{i+1}`.
 pub(super) fn joint_transpose(chain: &BarChain, g: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; 2 * chain.len()];
+    joint_transpose_into(chain, g, &mut out);
+    out
+}
+
+/// [`joint_transpose`] into `out` (every entry written).
+pub(super) fn joint_transpose_into(chain: &BarChain, g: &[f64], out: &mut [f64]) {
     let n = chain.len();
-    let mut out = vec![0.0; 2 * n];
     for (i, s) in chain.segments.iter().enumerate() {
         let outboard = if i + 1 < n { g[i + 1] / chain.segments[i + 1].length } else { 0.0 };
         out[w(i)] = g[i] / s.length - outboard;
         out[th(i)] = g[n + i];
     }
-    out
+}
+
+/// A sparse row of at most three (index, coefficient) pairs, kept on the stack.
+#[derive(Clone, Copy)]
+struct Sparse {
+    entries: [(usize, f64); 3],
+    len: usize,
+}
+
+impl Sparse {
+    fn new(first: (usize, f64)) -> Sparse {
+        Sparse { entries: [first; 3], len: 1 }
+    }
+
+    fn push(&mut self, entry: (usize, f64)) {
+        self.entries[self.len] = entry;
+        self.len += 1;
+    }
+
+    fn entries(&self) -> &[(usize, f64)] {
+        &self.entries[..self.len]
+    }
 }
 
 /// Stiffness and mass of the chain in interleaved joint variables (§S2, §S3, §S4 cost note).
@@ -188,7 +256,7 @@ pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let segs = &chain.segments;
     for (i, s) in segs.iter().enumerate() {
         // Δφ_i = φ_i − φ_{i−1}, φ_i = (w_i − w_{i−1}) / l_i, w_{−1} = φ_{−1} = 0.
-        let mut dphi = vec![(w(i), 1.0 / s.length)];
+        let mut dphi = Sparse::new((w(i), 1.0 / s.length));
         if i >= 1 {
             let prev = segs[i - 1].length;
             dphi.push((w(i - 1), -1.0 / s.length - 1.0 / prev));
@@ -196,18 +264,19 @@ pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
                 dphi.push((w(i - 2), 1.0 / prev));
             }
         }
-        k.add_outer(&dphi, s.bending_spring);
-        let mut dtheta = vec![(th(i), 1.0)];
+        k.add_outer(dphi.entries(), s.bending_spring);
+        let mut dtheta = Sparse::new((th(i), 1.0));
         if i >= 1 {
             dtheta.push((th(i - 1), -1.0));
         }
-        k.add_outer(&dtheta, s.torsion_spring);
+        k.add_outer(dtheta.entries(), s.torsion_spring);
         // Midpoint CG: ζ_i − x θ_i with ζ_i = (w_{i−1} + w_i)/2.
-        let mut cg = vec![(w(i), 0.5), (th(i), -s.x_cg)];
+        let mut cg = Sparse::new((w(i), 0.5));
+        cg.push((th(i), -s.x_cg));
         if i >= 1 {
             cg.push((w(i - 1), 0.5));
         }
-        m.add_outer(&cg, s.mass * s.length);
+        m.add_outer(cg.entries(), s.mass * s.length);
         m.add_outer(&[(th(i), 1.0)], s.inertia * s.length);
     }
     for p in &chain.bodies {

@@ -11,7 +11,7 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{dot, from_joint, joint_transpose, Band, HALF_BAND};
+use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, with_width, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -46,18 +46,22 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
     let sign = dot(&step, &x).signum();
     x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
     let mut previous = f64::INFINITY;
+    // The shape, then the step's; the residual.
+    let (mut shape, mut residual) = (vec![0.0; x.len()], vec![0.0; x.len()]);
     for _ in 0..STEPS {
-        let shape = from_joint(chain, &x);
+        from_joint_into(chain, &x, &mut shape);
         let mass = chain.mass_times(&shape);
         let norm = dot(&shape, &mass);
         let (bending, torsion) = chain.strain_energies(&shape);
         let omega_sq = 2.0 * (bending + torsion) / norm;
-        let residual: Vec<f64> = chain.stiffness_times(&shape).iter().zip(&mass).map(|(s, f)| s - omega_sq * f).collect();
-        step = joint_transpose(chain, &residual);
+        chain.stiffness_times_into(&shape, &mut residual);
+        residual.iter_mut().zip(&mass).for_each(|(s, f)| *s -= omega_sq * f);
+        joint_transpose_into(chain, &residual, &mut step);
         factors.solve(&mut step);
         // The step's part along x only rescales it (and carries the solve's error along the
         // mode, amplified by 1/(ω² − σ)): the change is measured without it.
-        let along = dot(&mass, &from_joint(chain, &step)) / norm;
+        from_joint_into(chain, &step, &mut shape);
+        let along = dot(&mass, &shape) / norm;
         let size = x.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
         let change = step.iter().zip(&x).fold(0.0, |a: f64, (d, v)| a.max((d - along * v).abs())) / size;
         if !change.is_finite() {
@@ -162,44 +166,75 @@ impl Ldlt {
     /// The factors, or `None` when a pivot vanishes or is not finite.
     fn factor(k: &Band, m: &Band, sigma: f64) -> Option<Ldlt> {
         let size = k.band.len();
-        let mut f = Ldlt { l: vec![[0.0; HALF_BAND + 1]; size], pivots: vec![0.0; size], negative: 0 };
+        let mut f = Ldlt { l: Vec::with_capacity(size), pivots: Vec::with_capacity(size), negative: 0 };
         for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
-            let lo = i.saturating_sub(HALF_BAND);
-            // `scaled[d] = L[i][i−d] D_{i−d}` of this row; `row` its `L` entries.
-            let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
-            let mut d = kr[0] - sigma * mr[0];
-            for (j, (lj, pivot)) in f.l[lo..i].iter().zip(&f.pivots[lo..i]).enumerate().map(|(o, r)| (lo + o, r)) {
-                let mut t = kr[i - j] - sigma * mr[i - j];
-                for q in lo..j {
-                    t -= scaled[i - q] * lj[j - q];
-                }
-                scaled[i - j] = t;
-                row[i - j] = t / pivot;
-                d -= t * row[i - j];
-            }
-            f.l[i] = row;
+            let width = HALF_BAND.min(i);
+            let (above, pivots) = (&f.l[i - width..], &f.pivots[i - width..]);
+            let (row, d) = with_width(width, |width| Ldlt::row(above, pivots, width, kr, mr, sigma));
+            f.l.push(row);
             if d == 0.0 || !d.is_finite() {
                 return None;
             }
             f.negative += usize::from(d < 0.0);
-            f.pivots[i] = d;
+            f.pivots.push(d);
         }
         Some(f)
+    }
+
+    /// Row `i` of `L` (its `width` entries left of the diagonal) and its pivot, from the rows
+    /// `i − width … i − 1` above (`above`, `pivots`): `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for
+    /// `j = i − width … i − 1` (each sum in ascending `q`), `L_ij = t_j / D_j`,
+    /// `D_i = A_ii − Σ_j t_j L_ij`.
+    #[inline(always)]
+    fn row(above: &[[f64; HALF_BAND + 1]], pivots: &[f64], width: usize, kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
+        let (above, pivots) = (&above[..width], &pivots[..width]);
+        // `scaled[e] = L[i][i−e] D_{i−e}` of this row; `row` its `L` entries.
+        let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
+        let mut d = kr[0] - sigma * mr[0];
+        for dj in (1..width + 1).rev() {
+            let (lj, pivot) = (&above[width - dj], pivots[width - dj]);
+            let mut t = kr[dj] - sigma * mr[dj];
+            for dq in (dj + 1..width + 1).rev() {
+                t -= scaled[dq] * lj[dq - dj];
+            }
+            scaled[dj] = t;
+            row[dj] = t / pivot;
+            d -= t * row[dj];
+        }
+        (row, d)
     }
 
     /// Solve `LDLᵀ x = b` in place.
     fn solve(&self, x: &mut [f64]) {
         let size = x.len();
-        for i in 0..size {
-            let s: f64 = (i.saturating_sub(HALF_BAND)..i).map(|j| self.l[i][i - j] * x[j]).sum();
+        // Each sum in ascending column order, as `Iterator::sum` (from −0.0) on the first rows.
+        for i in 0..size.min(HALF_BAND) {
+            let s: f64 = (0..i).map(|j| self.l[i][i - j] * x[j]).sum();
             x[i] -= s;
+        }
+        for i in HALF_BAND..size {
+            let (l, x) = (&self.l[i], &mut x[i - HALF_BAND..=i]);
+            let mut s = l[HALF_BAND] * x[0];
+            for d in (1..HALF_BAND).rev() {
+                s += l[d] * x[HALF_BAND - d];
+            }
+            x[HALF_BAND] -= s;
         }
         for (v, d) in x.iter_mut().zip(&self.pivots) {
             *v /= d;
         }
         for i in (0..size).rev() {
-            let s: f64 = (i + 1..(i + HALF_BAND + 1).min(size)).map(|j| self.l[j][j - i] * x[j]).sum();
-            x[i] -= s;
+            if i + HALF_BAND < size {
+                let (l, x) = (&self.l[i + 1..=i + HALF_BAND], &mut x[i..=i + HALF_BAND]);
+                let mut s = l[0][1] * x[1];
+                for d in 2..HALF_BAND + 1 {
+                    s += l[d - 1][d] * x[d];
+                }
+                x[0] -= s;
+            } else {
+                let s: f64 = (i + 1..size).map(|j| self.l[j][j - i] * x[j]).sum();
+                x[i] -= s;
+            }
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Single-thread throughput of the f64 eigenvalue kernel on realistic p-method state matrices
 //! (scaled, as the screen builds them): 6×6 (3 modes, SQU), 12×12 (3 modes, 2-pole lag
-//! states), 24×24 (6 modes, lag states). Criterion reports `thrpt` in eigenproblems/s.
+//! states), 24×24 (6 modes, lag states), and at 12×12 the stability core's eigenvalues + vector
+//! pairs. Criterion reports `thrpt` in eigenproblems/s.
 //!
 //! The matrices are also written to `target/tmp/eig_bench_<n>.f64` (row-major little-endian
 //! f64) so that `benches/numpy_eig.py`, run right after, times numpy on the very same set.
@@ -66,5 +67,25 @@ fn bench_eigenvalues(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_eigenvalues);
+/// The stability core's solve: eigenvalues, the eigenvector solver from the same reduction and
+/// the right + left vector pair of every root with `Im s > 0` (3 pairs for 3 modes), 12×12.
+fn bench_eigenvalues_and_vectors(c: &mut Criterion) {
+    let mut group = c.benchmark_group("eigenvalues_and_vectors_f64_single_thread");
+    let (n, matrices) = state_matrices(Flow::Unsteady, 3);
+    let matrices: Vec<nalgebra::DMatrix<f64>> = matrices.chunks_exact(n * n).map(|a| nalgebra::DMatrix::from_row_slice(n, n, a)).collect();
+    group.throughput(Throughput::Elements(matrices.len() as u64));
+    group.bench_function(format!("{n}x{n}"), |b| {
+        b.iter(|| {
+            for a in &matrices {
+                let (values, vectors) = eig::eigenvalues_and_vectors(a).expect("converges");
+                for s in values.into_iter().filter(|s| s.im > 0.0) {
+                    black_box(vectors.pair(s));
+                }
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_eigenvalues, bench_eigenvalues_and_vectors);
 criterion_main!(benches);

@@ -83,7 +83,9 @@ pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, 
 
 /// `x ← Q x` for the `Q = P₁ P₂ ⋯ P_{n−2}` of `H = Qᵀ A Q`, from the reflectors kept by
 /// [`reduce_to_hessenberg`] (`O(n²)`, no `Q` formed; `x` complex, `Q` real).
-pub(crate) fn apply_reflectors(kept: &[f64], n: usize, x: &mut [Complex<f64>]) {
+/// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
+pub(crate) fn apply_reflectors<const N: usize>(kept: &[f64], n_dyn: usize, x: &mut [Complex<f64>]) {
+    let n = if N == 0 { n_dyn } else { N };
     for m in (1..n.saturating_sub(1)).rev() {
         let (u, inv_h) = (&kept[m * n + m..(m + 1) * n], kept[m * n + m - 1]);
         let mut f = Complex::new(0.0, 0.0);

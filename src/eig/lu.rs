@@ -41,18 +41,30 @@ impl Entry for C {
 /// dense substitution with the row-permuted `L` this only skips `L`'s structural zeros: the same
 /// operations in the same order on every other term, so the same results (an exactly zero
 /// component could at most differ in the sign of its zero).
-pub(super) struct ShiftedLu {
+/// `N`: the order if fixed at compile time (folds the index arithmetic), else 0.
+pub(super) struct ShiftedLu<const N: usize> {
     n: usize,
     lower: usize,
     lu: Vec<C>,
     pivot: Vec<usize>,
 }
 
-impl ShiftedLu {
+impl<const N: usize> ShiftedLu<N> {
+    /// The order.
+    #[inline(always)]
+    fn n(&self) -> usize {
+        if N == 0 {
+            self.n
+        } else {
+            N
+        }
+    }
+
     /// Factors `A − λI` for an `A` (read through `entry`) with `lower` nonzero subdiagonals
     /// (1: Hessenberg, `O(n²)`; `n`: dense). Partial pivoting keeps the band: only rows
     /// `k..=k + lower` can hold a nonzero in column `k` at step `k`.
     pub(super) fn new<E: Entry>(n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
+        let n = if N == 0 { n } else { N };
         // Row by row (no separate zero fill): zeros left of the band, `A − λI` from it on.
         let mut lu = Vec::with_capacity(n * n);
         for i in 0..n {
@@ -88,7 +100,7 @@ impl ShiftedLu {
 
     /// Solves `(A − λI) x = b` in place (`x = b` on entry).
     pub(super) fn solve(&self, x: &mut [C]) {
-        let n = self.n;
+        let n = self.n();
         for k in 0..n {
             x.swap(k, self.pivot[k]);
             let xk = x[k];
@@ -110,7 +122,7 @@ impl ShiftedLu {
     /// Solves `(A − λI)ᵀ x = b` in place with the same factors: `P(A − λI) = LU`, so
     /// `(A − λI)ᵀ = Uᵀ Lᵀ P` (forward with `Uᵀ`, back with `Lᵀ` undoing the swaps).
     pub(super) fn solve_transposed(&self, y: &mut [C]) {
-        let n = self.n;
+        let n = self.n();
         for i in 0..n {
             let mut yi = y[i];
             for j in 0..i {
@@ -156,7 +168,7 @@ mod tests {
             for lower in [1, n] {
                 let a: Vec<f64> = (0..n * n).map(|k| if k / n > k % n + lower { 0.0 } else { rng.gen_range(-1.0..1.0) }).collect();
                 let lambda = C::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
-                let lu = ShiftedLu::new(n, lower, |i, j| a[i * n + j], lambda, 1e-300);
+                let lu = ShiftedLu::<0>::new(n, lower, |i, j| a[i * n + j], lambda, 1e-300);
                 let b: Vec<C> = (0..n).map(|_| C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))).collect();
                 for transposed in [false, true] {
                     let mut x = b.clone();

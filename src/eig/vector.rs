@@ -39,7 +39,7 @@ pub fn eigenvector(a: &DMatrix<f64>, lambda: C) -> Option<Vector> {
     }
     let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.abs()).sum())).max(lambda.norm());
     let entry = |i: usize, j: usize| a[(i, j)];
-    let lu = ShiftedLu::new(n, n, entry, lambda, f64::EPSILON * norm);
+    let lu = ShiftedLu::<0>::new(n, n, entry, lambda, f64::EPSILON * norm);
     let mut v = vec![C::new(0.0, 0.0); n];
     iterate(&mut v, norm, |x| lu.solve(x), |x| residual(n, entry, lambda, x, false)).then(|| {
         let mut v = DVector::from_vec(v);
@@ -137,36 +137,48 @@ impl HessenbergVectors {
             return None;
         }
         match &self.form {
-            Form::Real { h, scale, .. } => {
-                let n = scale.len();
-                self.vectors_of(n, |i, j| h[i * n + j], lambda, left)
-            }
-            Form::Complex { h, .. } => self.vectors_of(h.nrows(), |i, j| h[(i, j)], lambda, left),
+            // The orders the screen and the core use most get a compile-time `N` (as the
+            // eigenvalue kernel), which folds the index arithmetic of every loop below.
+            Form::Real { h, scale, .. } => match scale.len() {
+                6 => self.real_vectors::<6>(h, 6, lambda, left),
+                12 => self.real_vectors::<12>(h, 12, lambda, left),
+                n => self.real_vectors::<0>(h, n, lambda, left),
+            },
+            Form::Complex { h, .. } => self.vectors_of::<0, _>(h.nrows(), |i, j| h[(i, j)], lambda, left),
         }
     }
 
+    /// [`Self::vectors_of`] for the real row-major `h`; `N` as in [`Self::vectors_of`].
+    fn real_vectors<const N: usize>(&self, h: &[f64], n_dyn: usize, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
+        let n = if N == 0 { n_dyn } else { N };
+        self.vectors_of::<N, _>(n, |i, j| h[i * n + j], lambda, left)
+    }
+
     /// [`Self::vectors`] with `H` read through `entry`: `H − λI` factored once, with the
-    /// tolerance scale `max(norm, |λ|)` (`norm` as in the type's doc).
-    fn vectors_of<E: Entry>(&self, n: usize, entry: impl Fn(usize, usize) -> E + Copy, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
+    /// tolerance scale `max(norm, |λ|)` (`norm` as in the type's doc). `N`: the order if fixed
+    /// at compile time, else 0 and the order is `n`.
+    fn vectors_of<const N: usize, E: Entry>(&self, n: usize, entry: impl Fn(usize, usize) -> E + Copy, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
+        let n = if N == 0 { n } else { N };
         let norm = self.norm.max(lambda.norm());
-        let lu = ShiftedLu::new(n, 1, entry, lambda, f64::EPSILON * norm);
+        let lu = ShiftedLu::<N>::new(n, 1, entry, lambda, f64::EPSILON * norm);
         let mut v = vec![C::new(0.0, 0.0); n];
         if !iterate(&mut v, norm, |y| lu.solve(y), |y| residual(1, entry, lambda, y, false)) {
             return None;
         }
-        let right = self.original(&v, false);
+        let right = self.original::<N>(&v, false);
         // Aᵀ = D⁻¹ Q Hᵀ Qᵀ D for a real Q: the left vector of A is D⁻¹ Q times that of H.
-        let left = (left && iterate(&mut v, norm, |w| lu.solve_transposed(w), |w| residual(1, entry, lambda, w, true))).then(|| self.original(&v, true));
+        let left = (left && iterate(&mut v, norm, |w| lu.solve_transposed(w), |w| residual(1, entry, lambda, w, true))).then(|| self.original::<N>(&v, true));
         Some((right, left))
     }
 
-    /// `D Q y` (or `D⁻¹ Q y` for a vector of `Aᵀ`), at unit norm and with the phase fixed.
-    fn original(&self, y: &[C], transposed: bool) -> Vector {
+    /// `D Q y` (or `D⁻¹ Q y` for a vector of `Aᵀ`), at unit norm and with the phase fixed
+    /// (`N` as in [`Self::vectors_of`]).
+    fn original<const N: usize>(&self, y: &[C], transposed: bool) -> Vector {
         let mut x = match &self.form {
             Form::Complex { q, .. } => q * DVectorView::from_slice(y, y.len()),
             Form::Real { reflectors, scale, .. } => {
                 let mut x = DVector::from_column_slice(y);
-                super::hessenberg::apply_reflectors(reflectors, scale.len(), x.as_mut_slice());
+                super::hessenberg::apply_reflectors::<N>(reflectors, scale.len(), x.as_mut_slice());
                 for (xi, &d) in x.iter_mut().zip(scale) {
                     *xi *= if transposed { 1.0 / d } else { d };
                 }

@@ -184,20 +184,21 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
             q *= inv_p;
             r *= inv_p;
             // Rows k, k+1, k+2 over the window's columns k..hi, then columns k, k+1, k+2 over
-            // the window's rows l..=min(nn, k + 3) (each row's three entries as one chunk, so
-            // that the loops carry no index arithmetic or bounds checks).
+            // the window's rows l..=min(nn, k + 3) (whole rows as exact chunks, so that the
+            // loops carry no index arithmetic; the column range is checked once per row against
+            // the row length, a loop invariant).
             let (r0, rest) = h[k * n..].split_at_mut(n);
             let (r1, rest) = rest.split_at_mut(n);
             let (r0, r1) = (&mut r0[k..hi], &mut r1[k..hi]);
-            let rows = l * n + k..nn.min(k + 3) * n + k;
+            let rows = l * n..(nn.min(k + 3) + 1) * n;
             if last {
                 for (a0, a1) in r0.iter_mut().zip(r1.iter_mut()) {
                     let pp = *a0 + q * *a1;
                     *a1 -= pp * yr;
                     *a0 -= pp * xr;
                 }
-                for row in h[rows.start..rows.end + 2].chunks_mut(n) {
-                    if let [c0, c1, ..] = row {
+                for row in h[rows].chunks_exact_mut(n) {
+                    if let [c0, c1] = &mut row[k..k + 2] {
                         let pp = xr * *c0 + yr * *c1;
                         *c1 -= pp * q;
                         *c0 -= pp;
@@ -211,8 +212,8 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
                     *a1 -= pp * yr;
                     *a0 -= pp * xr;
                 }
-                for row in h[rows.start..rows.end + 3].chunks_mut(n) {
-                    if let [c0, c1, c2, ..] = row {
+                for row in h[rows].chunks_exact_mut(n) {
+                    if let [c0, c1, c2] = &mut row[k..k + 3] {
                         let pp = xr * *c0 + yr * *c1 + zr * *c2;
                         *c2 -= pp * r;
                         *c1 -= pp * q;

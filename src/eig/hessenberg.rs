@@ -49,17 +49,13 @@ pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, 
         // f_j = (Σ_i u_i a_ij) / h, a_ij −= f_j u_i.
         f.fill(0.0);
         for (i, &ui) in (m..n).zip(u) {
-            for (fj, &aij) in f.iter_mut().zip(&a[i * n + m..(i + 1) * n]) {
-                *fj += ui * aij;
-            }
+            pairwise(f, &a[i * n + m..(i + 1) * n], |fj, aij| *fj += ui * aij);
         }
         for fj in f.iter_mut() {
             *fj *= inv_h;
         }
         for (i, &ui) in (m..n).zip(u) {
-            for (aij, &fj) in a[i * n + m..(i + 1) * n].iter_mut().zip(f.iter()) {
-                *aij -= fj * ui;
-            }
+            pairwise(&mut a[i * n + m..(i + 1) * n], f, |aij, fj| *aij -= fj * ui);
         }
         // A ← A P on all rows: f_i = (Σ_j a_ij u_j) / h, a_ij −= f_i u_j.
         for i in 0..n {
@@ -69,15 +65,28 @@ pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, 
                 fi += aij * uj;
             }
             fi *= inv_h;
-            for (aij, &uj) in row.iter_mut().zip(u) {
-                *aij -= fi * uj;
-            }
+            pairwise(row, u, |aij, uj| *aij -= fi * uj);
         }
         // P x = (scale·g) e_m.
         a[m * n + col] = scale * g;
         for i in m + 1..n {
             a[i * n + col] = 0.0;
         }
+    }
+}
+
+/// `op(y_j, x_j)` for every `j` (over the shorter of the two), two `j` per step so that the
+/// compiler can put them in the two lanes of one SIMD register: each element sees the same
+/// operations as in a plain loop, so the results are the same to the bit.
+#[inline(always)]
+fn pairwise(y: &mut [f64], x: &[f64], op: impl Fn(&mut f64, f64)) {
+    let (mut y2, mut x2) = (y.chunks_exact_mut(2), x.chunks_exact(2));
+    for (y, x) in (&mut y2).zip(&mut x2) {
+        op(&mut y[0], x[0]);
+        op(&mut y[1], x[1]);
+    }
+    for (y, &x) in y2.into_remainder().iter_mut().zip(x2.remainder()) {
+        op(y, x);
     }
 }
 

@@ -311,3 +311,26 @@ fn eigenvectors_of_p_method_matrices_have_small_residuals() {
         assert!(r <= 1e-12 * norm, "λ = {z}: residual {r:e} (‖A‖₁ = {norm:e})");
     }
 }
+
+#[test]
+fn a_reused_workspace_gives_the_fresh_solver_s_values_and_vectors_to_the_bit() {
+    // Orders change between solves (12, 6, 7, 12) and a refused matrix sits in between, so a
+    // buffer that kept anything of an earlier solve (scales, reflectors of a skipped step, a
+    // stale order) would show as a different bit.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut work = eig::RealEigenWorkspace::default();
+    let mut bad = DMatrix::<f64>::identity(12, 12);
+    bad[(3, 4)] = f64::NAN;
+    assert_eq!(work.solve(&bad).err(), Some(EigError::NonFinite));
+    for (modes, flow, speed) in [(3, Flow::Unsteady, 40.0), (3, Flow::Squ, 60.0), (0, Flow::Squ, 0.0), (3, Flow::Unsteady, 90.0)] {
+        let a = if modes == 0 { DMatrix::from_fn(7, 7, |i, j| if j + 1 >= i { rng.gen_range(-1.0..1.0) } else { 0.0 }) } else { synthetic::wing(&mut rng, modes).state_matrix(flow, speed).unwrap() };
+        let (values, vectors) = eig::eigenvalues_and_vectors(&a).unwrap();
+        let (reused, reused_vectors) = work.solve(&a).unwrap();
+        assert_eq!(reused, &values[..], "order {}", a.nrows());
+        for &s in values.iter().filter(|s| s.im > 0.0) {
+            assert_eq!(reused_vectors.pair(s), vectors.pair(s), "order {}, λ = {s}", a.nrows());
+        }
+        assert!(values.iter().any(|s| s.im > 0.0) || a.nrows() == 7, "oscillatory roots to compare");
+        assert_eq!(work.solve(&bad).err(), Some(EigError::NonFinite));
+    }
+}

@@ -149,30 +149,66 @@ fn kernel<const N: usize>(
 
 /// Eigenvalues of a real square matrix (as [`eigenvalues`], the same values to the bit) and its
 /// eigenvector solver, both from ONE balancing + Hessenberg reduction (§F5: the lag-state
-/// solver needs both at every speed).
+/// solver needs both at every speed). Allocates its buffers; [`RealEigenWorkspace::solve`] is
+/// the same computation in reused buffers.
 ///
 /// # Errors
 /// As [`eigenvalues`].
 pub fn eigenvalues_and_vectors(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, HessenbergVectors), EigError> {
-    let n = a.nrows();
-    if a.ncols() != n {
-        return Err(EigError::Dimension { n, matrix_len: a.len(), out_re_len: n, out_im_len: n });
+    let mut work = RealEigenWorkspace::default();
+    work.solve(a)?;
+    Ok((work.values, work.vectors))
+}
+
+/// The buffers of [`eigenvalues_and_vectors`], kept between calls: the matrix copy, the
+/// eigenvalues and the eigenvector solver (its Hessenberg form, reflectors and scales), so that
+/// repeated solves of one order allocate nothing.
+pub struct RealEigenWorkspace {
+    buf: Vec<f64>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    values: Vec<Complex<f64>>,
+    vectors: HessenbergVectors,
+}
+
+impl Default for RealEigenWorkspace {
+    fn default() -> Self {
+        RealEigenWorkspace { buf: Vec::new(), re: Vec::new(), im: Vec::new(), values: Vec::new(), vectors: HessenbergVectors::real(0) }
     }
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(EigError::NonFinite);
+}
+
+impl RealEigenWorkspace {
+    /// [`eigenvalues_and_vectors`] of `a` in these buffers (the same values and vectors to the
+    /// bit); both results borrow the workspace until the next solve.
+    ///
+    /// # Errors
+    /// As [`eigenvalues`].
+    pub fn solve(&mut self, a: &DMatrix<f64>) -> Result<(&[Complex<f64>], &HessenbergVectors), EigError> {
+        let n = a.nrows();
+        if a.ncols() != n {
+            return Err(EigError::Dimension { n, matrix_len: a.len(), out_re_len: n, out_im_len: n });
+        }
+        if a.iter().any(|v| !v.is_finite()) {
+            return Err(EigError::NonFinite);
+        }
+        // nalgebra is column-major: read the row-major buffer straight from it.
+        self.buf.clear();
+        self.buf.extend((0..n * n).map(|k| a[(k / n, k % n)]));
+        self.re.resize(n, 0.0);
+        self.im.resize(n, 0.0);
+        let (buf, re, im) = (&mut self.buf[..], &mut self.re[..], &mut self.im[..]);
+        let keep = self.vectors.refill(n);
+        let cap = max_sweeps(n);
+        match n {
+            6 => kernel::<6>(buf, n, re, im, cap, Some(keep)),
+            12 => kernel::<12>(buf, n, re, im, cap, Some(keep)),
+            _ => kernel::<0>(buf, n, re, im, cap, Some(keep)),
+        }?;
+        self.vectors.filled();
+        self.values.clear();
+        self.values.extend(self.re.iter().zip(&self.im).map(|(&r, &i)| Complex::new(r, i)));
+        Ok((&self.values, &self.vectors))
     }
-    // nalgebra is column-major: read the row-major buffer straight from it.
-    let mut buf: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
-    let mut keep = Reduction::new(n);
-    let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
-    let cap = max_sweeps(n);
-    match n {
-        6 => kernel::<6>(&mut buf, n, &mut re, &mut im, cap, Some(&mut keep)),
-        12 => kernel::<12>(&mut buf, n, &mut re, &mut im, cap, Some(&mut keep)),
-        _ => kernel::<0>(&mut buf, n, &mut re, &mut im, cap, Some(&mut keep)),
-    }?;
-    let values = re.into_iter().zip(im).map(|(r, i)| Complex::new(r, i)).collect();
-    Ok((values, HessenbergVectors::from_reduction(keep)))
 }
 
 /// Eigenvalues of a square matrix (convenience wrapper of [`eigenvalues_in_place`]; allocates).

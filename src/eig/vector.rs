@@ -66,7 +66,7 @@ enum Form {
     Complex { q: DMatrix<C>, h: DMatrix<C> },
     /// `x = D Q y` (`D⁻¹ Q y` for `Aᵀ`) with a real `Q` kept as its reflectors and a real
     /// row-major `H` (real matrices).
-    Real { h: Vec<f64>, reflectors: Vec<f64>, scale: Vec<f64> },
+    Real(Reduction),
 }
 
 /// What [`super::eigenvalues_and_vectors`] keeps of its reduction (row-major buffers): the
@@ -85,12 +85,34 @@ impl Reduction {
 }
 
 impl HessenbergVectors {
-    /// The vectors of a real matrix from its kept reduction.
-    pub(crate) fn from_reduction(r: Reduction) -> Self {
-        let n = r.scale.len();
-        // Column sums over the Hessenberg part (the zeros below it add nothing).
-        let norm = one_norm((0..n).map(|j| (0..n.min(j + 2)).map(|i| r.h[i * n + j].abs()).sum()));
-        HessenbergVectors { form: Form::Real { h: r.h, reflectors: r.reflectors, scale: r.scale }, norm }
+    /// A real solver for order `n`, to be filled through [`Self::refill`] and [`Self::filled`].
+    pub(crate) fn real(n: usize) -> Self {
+        HessenbergVectors { form: Form::Real(Reduction::new(n)), norm: f64::MIN_POSITIVE }
+    }
+
+    /// The reduction to refill for a real matrix of order `n`: unit scales, no reflectors (as
+    /// [`Reduction::new`], reusing the buffers).
+    pub(crate) fn refill(&mut self, n: usize) -> &mut Reduction {
+        match &mut self.form {
+            Form::Real(r) if r.scale.len() == n => {
+                r.scale.fill(1.0);
+                r.reflectors.fill(0.0);
+            }
+            form => *form = Form::Real(Reduction::new(n)),
+        }
+        match &mut self.form {
+            Form::Real(r) => r,
+            Form::Complex { .. } => unreachable!("set to real just above"),
+        }
+    }
+
+    /// Takes the refilled reduction into use (sets the tolerance scale `‖H‖₁`).
+    pub(crate) fn filled(&mut self) {
+        if let Form::Real(r) = &self.form {
+            let (n, h) = (r.scale.len(), &r.h);
+            // Column sums over the Hessenberg part (the zeros below it add nothing).
+            self.norm = one_norm((0..n).map(|j| (0..n.min(j + 2)).map(|i| h[i * n + j].abs()).sum()));
+        }
     }
 
     /// Reduces a complex square matrix (right eigenvectors only); `None` for a non-square,
@@ -108,7 +130,7 @@ impl HessenbergVectors {
     pub fn eigenvalues(&self, max_iterations: usize) -> Option<Vec<C>> {
         let mut h = match &self.form {
             Form::Complex { h, .. } => h.clone(),
-            Form::Real { h, scale, .. } => {
+            Form::Real(Reduction { h, scale, .. }) => {
                 let n = scale.len();
                 DMatrix::from_fn(n, n, |i, j| C::new(h[i * n + j], 0.0))
             }
@@ -139,7 +161,7 @@ impl HessenbergVectors {
         match &self.form {
             // The orders the screen and the core use most get a compile-time `N` (as the
             // eigenvalue kernel), which folds the index arithmetic of every loop below.
-            Form::Real { h, scale, .. } => match scale.len() {
+            Form::Real(Reduction { h, scale, .. }) => match scale.len() {
                 6 => self.real_vectors::<6>(h, 6, lambda, left),
                 12 => self.real_vectors::<12>(h, 12, lambda, left),
                 n => self.real_vectors::<0>(h, n, lambda, left),
@@ -176,7 +198,7 @@ impl HessenbergVectors {
     fn original<const N: usize>(&self, y: &[C], transposed: bool) -> Vector {
         let mut x = match &self.form {
             Form::Complex { q, .. } => q * DVectorView::from_slice(y, y.len()),
-            Form::Real { reflectors, scale, .. } => {
+            Form::Real(Reduction { reflectors, scale, .. }) => {
                 let mut x = DVector::from_column_slice(y);
                 super::hessenberg::apply_reflectors::<N>(reflectors, scale.len(), x.as_mut_slice());
                 for (xi, &d) in x.iter_mut().zip(scale) {

@@ -2,6 +2,7 @@
 //! lag-state p (§F4), divergence (§F2) and mode tracking (§F5).
 
 mod analysis;
+mod base_grid;
 pub mod core;
 pub(crate) mod eigen;
 mod hermite;
@@ -11,6 +12,7 @@ mod track;
 
 pub use analysis::{analyse, max_oscillatory_real, Crossing, CrossingKind, LocusPoint, Method, Stability};
 pub(crate) use analysis::{check_speeds, Core};
+pub(crate) use base_grid::core_base_grid;
 pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
 pub use solvers::{divergence_speed, state_eigenvalues};
 pub(crate) use solvers::{structural_roots, StateSpace, PkSolver};

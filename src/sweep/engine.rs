@@ -12,7 +12,7 @@ use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
 use super::SweepError;
 use crate::aero::{Scaling, StripTheory};
 use crate::case::{Case, SweepRoot};
-use crate::flutter::{analyse, divergence_speed, Flow, Method, ModalModel, Stability};
+use crate::flutter::{analyse, core_base_grid, divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::gradient::{gradients_at, CriticalPoint, Gradients, Parameter};
 use crate::wing::{modal_model, WingModel};
 use crate::structure::{BarChain, ModeSolver, Modes};
@@ -22,13 +22,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// The stability core's base grid in a sweep: every k-th swept speed (and the last), spaced by
-/// at most this much, with at least [`CORE_BASE_SAMPLES`] speeds. The core refines where roots
-/// move, pairings are ambiguous or a zero could hide, so its answer does not depend on the base
-/// step (tests/stability.rs checks steps up to 10 m/s against a 0.05 m/s grid).
-pub(crate) const CORE_BASE_STEP_M_S: f64 = 10.0;
-/// Fewest speeds of the core's base grid in a sweep (when the swept speeds have that many).
-pub(crate) const CORE_BASE_SAMPLES: usize = 20;
 /// A flutter speed that moves by more than this fraction with twice the modes is unconverged.
 pub(crate) const MODAL_CONVERGENCE_TOLERANCE: f64 = 0.02;
 
@@ -304,20 +297,6 @@ impl<'a> Evaluator<'a> {
             _ => true,
         })
     }
-}
-
-/// Every k-th of `speeds` and the last one ([`CORE_BASE_STEP_M_S`], [`CORE_BASE_SAMPLES`]).
-fn core_base_grid(speeds: &[f64]) -> Vec<f64> {
-    let step = speeds.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-    let by_step = (CORE_BASE_STEP_M_S / step).floor() as usize;
-    let k = by_step.min(speeds.len() / CORE_BASE_SAMPLES).max(1);
-    let mut grid: Vec<f64> = speeds.iter().copied().step_by(k).collect();
-    if let (Some(&last), Some(&end)) = (grid.last(), speeds.last()) {
-        if last != end {
-            grid.push(end);
-        }
-    }
-    grid
 }
 
 /// The flutter columns of a row from the stability core's result.

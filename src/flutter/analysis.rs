@@ -174,11 +174,12 @@ pub fn analyse(model: &ModalModel, method: Method, speeds: &[f64]) -> Result<Sta
     let flow = method.flow();
     let state_space = StateSpace::new(model, flow);
     let core = Core { labels: &model.structure.labels, reference_chord_m: model.aero.reference_chord_m, divergence_m_s: divergence_speed(model)? };
-    let mut out = core.assess(&state_space, structural_roots(model), speeds)?;
     if method == Method::Pk {
+        let mut out = core.assess_for_pk(&state_space, structural_roots(model), speeds)?;
         core.use_pk_locus(&mut out, &PkSolver::new(model), structural_roots(model), speeds)?;
+        return Ok(out);
     }
-    Ok(out)
+    core.assess(&state_space, structural_roots(model), speeds)
 }
 
 /// Speeds must be positive, finite and strictly increasing.
@@ -207,6 +208,22 @@ impl Core<'_> {
     /// tracking-free check against the largest real part of every oscillatory root at the
     /// samples ([`BranchSolver::extremes`]; skipped for solvers that do not see all roots).
     pub(crate) fn assess<S: BranchSolver + ?Sized>(&self, solver: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<Stability, S::Error> {
+        let (continuation, mut out) = self.branches(solver, starts, speeds)?;
+        out.locus = self.locus(&continuation);
+        out.subcritical_damping_ratio = self.subcritical_damping_ratio(&continuation, &out);
+        let checked: Vec<(f64, f64)> =
+            continuation.samples.iter().filter(|s| s.speed_m_s >= speeds[0]).filter_map(|s| Some((s.speed_m_s, s.extremes?.max_real))).collect();
+        if !checked.is_empty() {
+            let gap = checked.windows(2).map(|w| w[1].0 - w[0].0).fold(0.0, f64::max);
+            tracking_free_check(gap, checked.iter().find(|(_, e)| *e >= 0.0).map(|(u, _)| *u), &mut out);
+        }
+        Ok(out)
+    }
+
+    /// The branches from `starts` over `speeds` by `solver` with every crossing located, and
+    /// what follows from them alone: the crossings, the tracking warnings, the lost-mode
+    /// warnings and the start-of-range instability.
+    pub(crate) fn branches<S: BranchSolver + ?Sized>(&self, solver: &S, starts: Vec<Root>, speeds: &[f64]) -> Result<(Continuation, Stability), S::Error> {
         let params = StabilityParams::default();
         let mut continuation = continue_branches(solver, speeds, starts, &params)?;
         let found = locate_crossings(solver, &mut continuation, speeds[0], &params)?;
@@ -223,15 +240,8 @@ impl Core<'_> {
             out.warnings.push("mode tracking ran out of its step budget; some steps were accepted unchecked".into());
         }
         out.warnings.extend(self.lost_warnings(&continuation, speeds[0], "its roots turn real (non-oscillatory) and are not tracked further"));
-        out.locus = self.locus(&continuation);
         out.unstable_at_start = self.unstable_at_start(&continuation);
-        out.subcritical_damping_ratio = self.subcritical_damping_ratio(&continuation, &out);
-        let (checked, values): (Vec<f64>, Vec<f64>) =
-            continuation.samples.iter().filter(|s| s.speed_m_s >= speeds[0]).filter_map(|s| Some((s.speed_m_s, s.extremes?.max_real))).unzip();
-        if !checked.is_empty() {
-            tracking_free_check(&checked, &values, &mut out);
-        }
-        Ok(out)
+        Ok((continuation, out))
     }
 
     /// Replaces the locus and the lost-mode warnings of `out` by those of the p-k branches
@@ -311,13 +321,11 @@ pub fn max_oscillatory_real(model: &ModalModel, flow: Flow, speeds: &[f64]) -> R
         .collect()
 }
 
-/// Compare the flutter point with the first speed of `speeds` (the analysed samples) where
-/// `envelope`, the largest real part of the oscillatory state-space roots, is non-negative —
-/// no tracking involved (§F5); when they are more than a sample gap apart the result is
+/// Compare the flutter point with `free_first`, the first analysed sample where the largest
+/// real part of the oscillatory state-space roots is non-negative — no tracking involved
+/// (§F5); when they are more than 1.5 `gap` (the largest sample spacing) apart the result is
 /// flagged with a warning.
-pub(crate) fn tracking_free_check(speeds: &[f64], envelope: &[f64], out: &mut Stability) {
-    let gap = speeds.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
-    let free_first = speeds.iter().zip(envelope).find(|(_, e)| **e >= 0.0).map(|(u, _)| *u);
+pub(crate) fn tracking_free_check(gap: f64, free_first: Option<f64>, out: &mut Stability) {
     let tracked_first = out.flutter().map(|c| c.speed_m_s);
     let agree = match (tracked_first, free_first) {
         (Some(t), Some(f)) => (t - f).abs() <= 1.5 * gap,

@@ -7,6 +7,7 @@ pub mod core;
 pub(crate) mod eigen;
 mod hermite;
 mod model;
+mod pk_assess;
 mod solvers;
 mod track;
 

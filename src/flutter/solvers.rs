@@ -115,6 +115,15 @@ impl StateSpace<'_> {
         cache.push_back((speed_m_s, roots.clone()));
         Ok(roots)
     }
+
+    /// The extremes over every oscillatory root at a speed from the eigenvalues alone (no
+    /// eigenvectors, nothing cached): the same values to the bit as [`BranchSolver::extremes`].
+    pub(crate) fn eigenvalue_extremes(&self, speed_m_s: f64) -> Result<Extremes, FlutterError> {
+        let (minv, _) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
+        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        let tol = self.model.oscillatory_threshold_rad_s();
+        Ok(Extremes::of(real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol)))
+    }
 }
 
 impl BranchSolver for StateSpace<'_> {

@@ -191,7 +191,14 @@ fn p_k_and_lag_state_share_every_crossing_and_label() {
         let wing = WingModel::build(&random_design("pazy", &mut rng), StripTheory::Sst).unwrap();
         let grid = speeds(1.0, 150.0, 1.0);
         let (pk, ss) = (analyse(&wing.model, Method::Pk, &grid).unwrap(), analyse(&wing.model, Method::LagStateP, &grid).unwrap());
-        assert_eq!(pk.crossings, ss.crossings);
+        // p-k follows the lag-state branches on the core's base grid, `ss` on every requested
+        // speed: the same zeros, each located to 1e-7 m/s.
+        assert_eq!(pk.crossings.len(), ss.crossings.len());
+        for (p, s) in pk.crossings.iter().zip(&ss.crossings) {
+            assert_eq!((&p.mode, p.kind, p.unstable_at_start), (&s.mode, s.kind, s.unstable_at_start));
+            assert!((p.speed_m_s - s.speed_m_s).abs() <= 2e-7, "{} vs {}", p.speed_m_s, s.speed_m_s);
+            assert!((p.frequency_hz - s.frequency_hz).abs() <= 1e-7 * s.frequency_hz, "{} vs {} Hz", p.frequency_hz, s.frequency_hz);
+        }
     }
 }
 

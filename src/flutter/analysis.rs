@@ -6,7 +6,8 @@
 //! p-k and the lag-state p method share every zero of the damping exactly: at `s = iω` the
 //! p-k equation with harmonic aero at `k = ω c_r/2U` is the lag-state characteristic equation
 //! (same rational `C`, §F3/§F4). So the crossings of `--method pk` are located on the lag-state
-//! branches, where the damping and its speed derivative are exact; p-k supplies the locus.
+//! branches, where the damping and its speed derivative are exact, followed on the core's base
+//! grid ([`super::pk_assess`]); p-k supplies the locus.
 
 use super::core::{continue_branches, locate_crossings, Continuation, StabilityParams};
 use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PkSolver};

@@ -311,7 +311,11 @@ fn quasi_linear_flutter_at_zero_incidence_is_exactly_the_linear_v7() {
     let wing = WingModel::build(&case("pazy", &[]), Mst).expect("wing");
     let grid = speeds(1.0, 120.0, 1.0);
     for method in [Method::Pk, Method::SquP] {
-        let linear = analyse(&wing.model, method, &grid).expect("linear");
+        // Quasi-linear p-k takes its crossings from the lag-state branches on every requested
+        // speed, as `ss` does; linear p-k follows them on the core's base grid and agrees with
+        // `ss` to the crossing tolerance (tests/pk_lag_grid.rs).
+        let same_grid = if method == Method::Pk { Method::LagStateP } else { method };
+        let linear = analyse(&wing.model, same_grid, &grid).expect("linear");
         let ql = QuasiLinear::new(&wing, QuasiLinearOptions::default()).expect("quasi-linear");
         let quasi = quasi_linear_flutter(&ql, method, &grid).expect("quasi-linear analysis");
         let lin_on: Vec<_> = linear.crossings.iter().filter(|c| c.speed_m_s < 100.0).collect();

@@ -2,15 +2,18 @@
 //! lag-state p (§F4), divergence (§F2) and mode tracking (§F5).
 
 mod analysis;
+mod base_grid;
 pub mod core;
 pub(crate) mod eigen;
 mod hermite;
 mod model;
+mod pk_assess;
 mod solvers;
 mod track;
 
 pub use analysis::{analyse, max_oscillatory_real, Crossing, CrossingKind, LocusPoint, Method, Stability};
 pub(crate) use analysis::{check_speeds, Core};
+pub(crate) use base_grid::core_base_grid;
 pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
 pub use solvers::{divergence_speed, state_eigenvalues};
 pub(crate) use solvers::{structural_roots, StateSpace, PkSolver};

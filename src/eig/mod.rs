@@ -15,7 +15,8 @@
 //! [`eigenvalues_and_vectors`] gives both from one balancing + reduction. Complex matrices (p-k, §F3) get their
 //! eigenvalues from the same Hessenberg form by a shifted complex QR
 //! ([`hessenberg_eigenvalues`]) and their right eigenvectors from
-//! [`HessenbergVectors::complex`]. Every vector is accepted by its residual; one that does not
+//! [`HessenbergVectors::complex`]; the one eigenvalue nearest a shift, with the radius it is
+//! alone in, by shift-invert iteration ([`nearest_eigenpair`]). Every vector is accepted by its residual; one that does not
 //! reach it within [`INVERSE_ITERATION_CAP`] solves is `None`, never an unchecked guess.
 //!
 //! The p-method state matrices of §F2/§F4 are 6×6 … 24×24; the kernel is written for that size
@@ -27,6 +28,7 @@ mod complex_qr;
 mod francis;
 mod hessenberg;
 mod lu;
+mod shift_invert;
 mod vector;
 
 use nalgebra::{Complex, DMatrix};
@@ -34,6 +36,7 @@ use thiserror::Error;
 
 pub use complex_hessenberg::reduce as complex_hessenberg;
 pub use complex_qr::{hessenberg_eigenvalues, sqrt as complex_sqrt};
+pub use shift_invert::{nearest_eigenpair, Isolated, RATIO_MARGIN};
 use vector::Reduction;
 pub use vector::{eigenvector, HessenbergVectors, INVERSE_ITERATION_CAP};
 

@@ -250,7 +250,7 @@ fn start_vector(v: &mut [C], start: usize) {
 /// Scales `v` so that its largest-modulus component is real and positive.
 /// The largest component is found by `|z|²` (no `hypot` per component: `v` has unit norm,
 /// so `|z|² ≤ 1` cannot overflow, and the largest `|z|² ≥ 1/n` is far from underflow).
-fn fix_phase(v: &mut Vector) {
+pub(super) fn fix_phase(v: &mut Vector) {
     let (mut big, mut big_sqr) = (C::new(0.0, 0.0), 0.0);
     for z in v.iter() {
         let sqr = z.norm_sqr();

@@ -6,6 +6,7 @@ pub mod core;
 pub(crate) mod eigen;
 mod hermite;
 mod model;
+mod pk_root;
 mod solvers;
 mod track;
 

@@ -2,10 +2,11 @@
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
 use super::eigen::{complexify, real_eigen_with_vectors, real_eigenvalues, vector_not_converged, C64};
-use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
+use super::pk_root::{full_root, isolated_root};
+use super::track::{assign_exclusive, best_match, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
 use std::rc::Rc;
 
@@ -145,6 +146,10 @@ pub struct PkSolver<'a> {
     matrices: Option<[DMatrix<C64>; 6]>,
     /// The latest results, newest last (at most [`PK_MEMORY_PER_MODE`] per mode).
     memory: RefCell<Vec<PkStart>>,
+    /// Frozen-aero solves by route (see [`PkSolver::routes`]).
+    routes: Cell<[usize; 2]>,
+    /// Every root at every frequency, never the shift-invert route.
+    full_only: bool,
 }
 
 /// What a converged p-k point leaves for the next speed of its branch: a seed equal to `s` is
@@ -194,7 +199,13 @@ impl<'a> PkSolver<'a> {
             [&m.structure.stiffness, &m.aero.mass, &m.aero.damping, &m.aero.circulatory_damping, &m.aero.circulatory_stiffness, &m.structure.damping]
                 .map(|x| complexify(&(&minv * x)))
         });
-        PkSolver { model, matrices, memory: RefCell::new(Vec::new()) }
+        PkSolver { model, matrices, memory: RefCell::new(Vec::new()), routes: Cell::new([0; 2]), full_only: false }
+    }
+
+    /// A p-k solver that solves for every root at every frequency (the reference the
+    /// shift-invert route is checked against).
+    pub(crate) fn with_full_solves(model: &'a ModalModel) -> Self {
+        PkSolver { full_only: true, ..Self::new(model) }
     }
 
     /// `M_s⁻¹ (K_s − Q(iω))` at speed `U` for harmonic aero at frequency `ω`, with
@@ -212,34 +223,42 @@ impl<'a> PkSolver<'a> {
     }
 
     /// The root of `[M_s s² + C_s s + K_s − Q(iω)] q = 0` (with `Im s > 0`) that continues
-    /// `seed` for aero frozen at `ω` ([`best_match_nearest`]: shapes only for the near roots).
-    /// Without structural damping this is `s² = −μ` for the eigenvalues `μ` of the `n_r × n_r`
-    /// matrix `M_s⁻¹(K_s − Q)`; with damping, the `2n_r` companion form.
+    /// `seed` for aero frozen at `ω` ([`super::pk_root`]). Without structural damping this is
+    /// `s² = −μ` for the eigenvalues `μ` of the `n_r × n_r` matrix `M_s⁻¹(K_s − Q)`; with
+    /// damping, the `2n_r` companion form. The one root by shift-invert iteration where that
+    /// proves it the pick, every root otherwise (and always with [`PkSolver::with_full_solves`]).
     fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
+        let (a, undamped) = self.frozen(speed_m_s, omega)?;
+        let n = self.model.n_modes();
+        let mut routes = self.routes.get();
+        let fast = if self.full_only { None } else { isolated_root(&a, undamped, n, seed) };
+        routes[usize::from(fast.is_none())] += 1;
+        self.routes.set(routes);
+        match fast {
+            Some(root) => Ok(Some((root, false))),
+            None => full_root(&a, undamped, n, seed),
+        }
+    }
+
+    /// The eigenproblem of [`Self::root_at`] at `speed_m_s` and `ω`, and whether it is the
+    /// undamped `n_r × n_r` form.
+    pub(super) fn frozen(&self, speed_m_s: f64, omega: f64) -> Result<(DMatrix<C64>, bool), FlutterError> {
         let kq = self.harmonic_stiffness(speed_m_s, omega).ok_or(FlutterError::SingularMass)?;
         let n = self.model.n_modes();
-        let a = if self.model.structure.damping.iter().all(|&c| c == 0.0) {
-            kq
-        } else {
-            let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[5];
-            let mut a = DMatrix::zeros(2 * n, 2 * n);
-            a.view_mut((0, n), (n, n)).fill_with_identity();
-            a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));
-            a.view_mut((n, n), (n, n)).copy_from(&(-damping));
-            a
-        };
-        let undamped = a.nrows() == n;
-        let cap = crate::eig::max_sweeps(a.nrows());
-        let not_converged = || FlutterError::NotConverged { what: "complex Hessenberg QR", iterations: cap };
-        let vectors = crate::eig::HessenbergVectors::complex(&a).ok_or_else(not_converged)?;
-        let values = vectors.eigenvalues(cap).ok_or_else(not_converged)?.into_iter();
-        // The undamped roots are `s = i√μ`.
-        let values: Vec<C64> = if undamped { values.map(|mu| C64::new(0.0, 1.0) * crate::eig::complex_sqrt(mu)).collect() } else { values.collect() };
-        let values: Vec<C64> = values.into_iter().filter(|s| s.im > 0.0).collect();
-        best_match_nearest(seed, &values, |s| {
-            let lambda = if undamped { -s * s } else { s };
-            Ok(vectors.right(lambda).ok_or_else(vector_not_converged)?.rows(0, n).into_owned())
-        })
+        if self.model.structure.damping.iter().all(|&c| c == 0.0) {
+            return Ok((kq, true));
+        }
+        let damping = &self.matrices.as_ref().ok_or(FlutterError::SingularMass)?[5];
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));
+        a.view_mut((n, n), (n, n)).copy_from(&(-damping));
+        Ok((a, false))
+    }
+
+    /// Frozen-aero solves so far by route: `[shift-invert accepted, every root]`.
+    pub(crate) fn routes(&self) -> [usize; 2] {
+        self.routes.get()
     }
 }
 

@@ -140,6 +140,16 @@ pub(crate) fn best_match_nearest<E>(
     Ok(best_match(seed, &shaped).map(|(i, amb)| (shaped.swap_remove(i), amb)))
 }
 
+/// The distance from `seed.s` within which another candidate could still score within
+/// [`AMBIGUITY_MARGIN`] of `root` (its MAC taken as 1, as in [`best_match_nearest`]); `None`
+/// when every candidate could (the distance term is capped). A `root` with no other candidate
+/// within this distance is what `best_match_nearest` picks, unambiguously, without shaping any.
+pub(crate) fn rival_radius(seed: &Root, root: &Root) -> Option<f64> {
+    let scale = seed.s.norm().max(1e-12);
+    let fraction = (1.0 + 1e-12 - (pairing_score(seed, root) - AMBIGUITY_MARGIN)) / 0.25;
+    (fraction < 1.0).then_some(fraction * scale)
+}
+
 /// Iteration cap of the crossing refinement.
 const MAX_REFINE: usize = 200;
 

@@ -1,0 +1,99 @@
+//! The one eigenvalue of a complex matrix nearest a shift `σ`, by shift-invert (inverse)
+//! iteration, and a radius about `σ` in which it is alone (the p-k secant of §F3 needs only the
+//! root that continues its branch, not all `n`).
+//!
+//! `A − σI` is factored once (dense LU with partial pivoting, `n³/3`), then each step is two
+//! triangular solves (`n²`): `x ← (A − σI)⁻¹ x / ‖·‖`. The iterate converges to the eigenvector of
+//! the eigenvalue `λ₁` nearest `σ`, its error shrinking by `ρ = |λ₁ − σ| / |λ₂ − σ|` per step
+//! (`λ₂` the next-nearest eigenvalue the start vector holds). `ρ` is measured as the ratio of
+//! successive corrections `‖x_k − x_{k−1}‖` while they stand well above rounding; the largest
+//! ratio seen, times [`RATIO_MARGIN`], bounds `ρ`, so that no other eigenvalue lies within
+//! `|λ₁ − σ| / (RATIO_MARGIN ρ̂)` of `σ`. Without two such ratios, without convergence within
+//! [`MAX_SOLVES`] steps or without a small residual the result is `None`: the caller solves the
+//! whole spectrum instead.
+
+use super::lu::ShiftedLu;
+use super::vector::fix_phase;
+use nalgebra::{Complex, DMatrix, DVector};
+
+/// Complex f64.
+type C = Complex<f64>;
+
+/// Inverse-iteration steps before giving up (a ratio of 0.2 reaches [`CONVERGED`] in ≈ 17).
+const MAX_SOLVES: usize = 24;
+/// The unit iterate has converged when a step changes it by at most this.
+const CONVERGED: f64 = 1e-13;
+/// Corrections above this measure the convergence ratio (far above the `≈ 1e-15` rounding of a
+/// unit vector, so that the ratio of two is not noise).
+const MEASURABLE: f64 = 1e-10;
+/// Measured ratios needed: the first steps from the start vector mix several eigenvalues'
+/// components, so one ratio alone is not trusted.
+const MIN_RATIOS: usize = 2;
+/// Safety factor on the measured convergence ratio: the isolation radius is
+/// `|λ₁ − σ| / (RATIO_MARGIN · ρ̂)`, a quarter of what the ratio itself says.
+pub const RATIO_MARGIN: f64 = 4.0;
+/// Accepted residual `‖A x − λ x‖₂ / max(‖A‖₁, |σ|)` of the unit eigenvector.
+const RESIDUAL_TOL: f64 = 1e-12;
+
+/// An eigenpair found by [`nearest_eigenpair`].
+#[derive(Clone, Debug)]
+pub struct Isolated {
+    /// The eigenvalue `λ₁` nearest the shift.
+    pub value: C,
+    /// Its right eigenvector at unit 2-norm, the largest-modulus component real and positive.
+    pub vector: DVector<C>,
+    /// No other eigenvalue lies closer than this to the shift (by the measured ratio and
+    /// [`RATIO_MARGIN`]).
+    pub alone_within: f64,
+}
+
+/// The eigenvalue of the square complex `a` nearest `shift`, its eigenvector and its isolation
+/// radius about `shift`; `None` when the iteration does not prove them (see the module doc) or
+/// the input is not square, empty or finite.
+pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C) -> Option<Isolated> {
+    let n = a.nrows();
+    if n == 0 || a.ncols() != n || !finite(shift) || a.iter().any(|v| !finite(*v)) {
+        return None;
+    }
+    let norm = a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum::<f64>()).fold(shift.norm(), f64::max).max(f64::MIN_POSITIVE);
+    let lu = ShiftedLu::new(n, n, |i, j| a[(i, j)], shift, f64::EPSILON * norm);
+    // A generic start (every eigenvector's component nonzero in general), at unit norm.
+    let mut x = DVector::from_fn(n, |i, _| C::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7 + 0.3).sin()));
+    x.unscale_mut(x.norm());
+    let mut y = x.clone();
+    let (mut previous, mut largest, mut ratios) = (f64::INFINITY, 0.0_f64, 0);
+    for step in 0..MAX_SOLVES {
+        y.copy_from(&x);
+        lu.solve(y.as_mut_slice());
+        // `xᴴ y → 1/(λ₁ − σ)` as `x` tends to the eigenvector.
+        let theta = x.dotc(&y);
+        let size = y.norm();
+        if !size.is_finite() || size == 0.0 || theta == C::new(0.0, 0.0) {
+            return None;
+        }
+        // Unit norm, phase matched to `x` (the correction is then the change of direction).
+        let phase = theta.conj() / theta.norm();
+        y *= phase / size;
+        let correction = (&y - &x).norm();
+        std::mem::swap(&mut x, &mut y);
+        if step >= 2 && correction > MEASURABLE {
+            largest = largest.max(correction / previous);
+            ratios += 1;
+        }
+        previous = correction;
+        if correction <= CONVERGED {
+            let value = shift + theta.inv();
+            let residual = (a * &x - &x * value).norm();
+            if ratios < MIN_RATIOS || !(largest < 1.0) || !(residual <= RESIDUAL_TOL * norm) {
+                return None;
+            }
+            fix_phase(&mut x);
+            return Some(Isolated { value, vector: x, alone_within: (value - shift).norm() / (RATIO_MARGIN * largest) });
+        }
+    }
+    None
+}
+
+fn finite(z: C) -> bool {
+    z.re.is_finite() && z.im.is_finite()
+}

@@ -8,9 +8,10 @@
 //! (`λ₂` the next-nearest eigenvalue the start vector holds). `ρ` is measured as the ratio of
 //! successive corrections `‖x_k − x_{k−1}‖` while they stand well above rounding; the largest
 //! ratio seen, times [`RATIO_MARGIN`], bounds `ρ`, so that no other eigenvalue lies within
-//! `|λ₁ − σ| / (RATIO_MARGIN ρ̂)` of `σ`. Without two such ratios, without convergence within
-//! [`MAX_SOLVES`] steps or without a small residual the result is `None`: the caller solves the
-//! whole spectrum instead.
+//! `|λ₁ − σ| / (RATIO_MARGIN ρ̂)` of `σ` (none is claimed without two such ratios). The left
+//! eigenvector comes from the same factors (solves with the transpose). Without convergence
+//! within [`MAX_SOLVES`] steps or without small residuals the result is `None`: the caller
+//! solves the whole spectrum instead.
 
 use super::lu::ShiftedLu;
 use super::vector::fix_phase;
@@ -42,14 +43,19 @@ pub struct Isolated {
     pub value: C,
     /// Its right eigenvector at unit 2-norm, the largest-modulus component real and positive.
     pub vector: DVector<C>,
+    /// The right eigenvector of `Aᵀ` for `λ₁` (the conjugate of the left eigenvector,
+    /// `uᵀ A = λ₁ uᵀ`), normalised alike: `uᵀ v = 0` for every eigenvector `v` of another
+    /// eigenvalue.
+    pub transposed: DVector<C>,
     /// No other eigenvalue lies closer than this to the shift (by the measured ratio and
-    /// [`RATIO_MARGIN`]).
+    /// [`RATIO_MARGIN`]); 0 where fewer than [`MIN_RATIOS`] ratios could be measured.
     pub alone_within: f64,
 }
 
-/// The eigenvalue of the square complex `a` nearest `shift`, its eigenvector and its isolation
-/// radius about `shift`; `None` when the iteration does not prove them (see the module doc) or
-/// the input is not square, empty or finite.
+/// The eigenvalue of the square complex `a` nearest `shift`, its right and left eigenvectors and
+/// its isolation radius about `shift`; `None` when the iteration does not converge to a small
+/// residual, the two vectors' iterations disagree on the eigenvalue, or the input is not
+/// square, empty or finite.
 pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C) -> Option<Isolated> {
     let n = a.nrows();
     if n == 0 || a.ncols() != n || !finite(shift) || a.iter().any(|v| !finite(*v)) {
@@ -57,38 +63,59 @@ pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C) -> Option<Isolated> {
     }
     let norm = a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum::<f64>()).fold(shift.norm(), f64::max).max(f64::MIN_POSITIVE);
     let lu = ShiftedLu::new(n, n, |i, j| a[(i, j)], shift, f64::EPSILON * norm);
-    // A generic start (every eigenvector's component nonzero in general), at unit norm.
+    let right = converge(n, |x| lu.solve(x))?;
+    let left = converge(n, |x| lu.solve_transposed(x))?;
+    let value = shift + right.theta.inv();
+    // Both iterations must have found the same eigenvalue, each vector with a small residual.
+    let agree = (left.theta - right.theta).norm() <= 1e-10 * right.theta.norm();
+    let residual = (a * &right.x - &right.x * value).norm().max((a.tr_mul(&left.x) - &left.x * value).norm());
+    if !agree || !(residual <= RESIDUAL_TOL * norm) {
+        return None;
+    }
+    let ratio = right.ratio.zip(left.ratio).map(|(r, l)| r.max(l));
+    let alone_within = ratio.map_or(0.0, |ratio| (value - shift).norm() / (RATIO_MARGIN * ratio));
+    let (mut vector, mut transposed) = (right.x, left.x);
+    fix_phase(&mut vector);
+    fix_phase(&mut transposed);
+    Some(Isolated { value, vector, transposed, alone_within })
+}
+
+/// A converged inverse iteration: the unit vector, `θ = xᴴ (A − σI)⁻¹ x → 1/(λ₁ − σ)` and the
+/// largest measured convergence ratio (`None` with fewer than [`MIN_RATIOS`]).
+struct Converged {
+    x: DVector<C>,
+    theta: C,
+    ratio: Option<f64>,
+}
+
+/// Inverse iteration with `solve` (in place) from a generic start (every eigenvector's
+/// component nonzero in general) until a step changes the unit iterate by at most
+/// [`CONVERGED`]; `None` without that within [`MAX_SOLVES`] steps.
+fn converge(n: usize, solve: impl Fn(&mut [C])) -> Option<Converged> {
     let mut x = DVector::from_fn(n, |i, _| C::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7 + 0.3).sin()));
     x.unscale_mut(x.norm());
     let mut y = x.clone();
     let (mut previous, mut largest, mut ratios) = (f64::INFINITY, 0.0_f64, 0);
     for step in 0..MAX_SOLVES {
         y.copy_from(&x);
-        lu.solve(y.as_mut_slice());
-        // `xᴴ y → 1/(λ₁ − σ)` as `x` tends to the eigenvector.
+        solve(y.as_mut_slice());
         let theta = x.dotc(&y);
         let size = y.norm();
         if !size.is_finite() || size == 0.0 || theta == C::new(0.0, 0.0) {
             return None;
         }
         // Unit norm, phase matched to `x` (the correction is then the change of direction).
-        let phase = theta.conj() / theta.norm();
-        y *= phase / size;
+        y *= theta.conj() / (theta.norm() * size);
         let correction = (&y - &x).norm();
         std::mem::swap(&mut x, &mut y);
+        // The first steps from the start vector are not yet the asymptotic regime.
         if step >= 2 && correction > MEASURABLE {
             largest = largest.max(correction / previous);
             ratios += 1;
         }
         previous = correction;
         if correction <= CONVERGED {
-            let value = shift + theta.inv();
-            let residual = (a * &x - &x * value).norm();
-            if ratios < MIN_RATIOS || !(largest < 1.0) || !(residual <= RESIDUAL_TOL * norm) {
-                return None;
-            }
-            fix_phase(&mut x);
-            return Some(Isolated { value, vector: x, alone_within: (value - shift).norm() / (RATIO_MARGIN * largest) });
+            return (largest < 1.0).then_some(Converged { x, theta, ratio: (ratios >= MIN_RATIOS).then_some(largest) });
         }
     }
     None

@@ -140,14 +140,15 @@ pub(crate) fn best_match_nearest<E>(
     Ok(best_match(seed, &shaped).map(|(i, amb)| (shaped.swap_remove(i), amb)))
 }
 
-/// The distance from `seed.s` within which another candidate could still score within
-/// [`AMBIGUITY_MARGIN`] of `root` (its MAC taken as 1, as in [`best_match_nearest`]); `None`
-/// when every candidate could (the distance term is capped). A `root` with no other candidate
-/// within this distance is what `best_match_nearest` picks, unambiguously, without shaping any.
-pub(crate) fn rival_radius(seed: &Root, root: &Root) -> Option<f64> {
+/// Whether no candidate with a MAC to `seed` of at most `rival_mac` and at least
+/// `rival_distance` from `seed.s` could score within [`AMBIGUITY_MARGIN`] (less `slack`) of
+/// `root`. Then [`best_match_nearest`] over `root` and any such candidates picks `root`,
+/// unambiguously: it shapes `root` (its distance bound is at least its score) and no rival
+/// comes near its score.
+pub(crate) fn unrivalled(seed: &Root, root: &Root, rival_mac: f64, rival_distance: f64, slack: f64) -> bool {
     let scale = seed.s.norm().max(1e-12);
-    let fraction = (1.0 + 1e-12 - (pairing_score(seed, root) - AMBIGUITY_MARGIN)) / 0.25;
-    (fraction < 1.0).then_some(fraction * scale)
+    let rival = rival_mac.min(1.0) + 1e-12 - 0.25 * (rival_distance / scale).min(1.0);
+    rival < pairing_score(seed, root) - AMBIGUITY_MARGIN - slack
 }
 
 /// Iteration cap of the crossing refinement.

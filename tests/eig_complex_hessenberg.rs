@@ -82,7 +82,7 @@ fn the_square_root_is_the_principal_one() {
 /// nearest the shift, its vector has a small residual, and no other eigenvalue lies within the
 /// claimed isolation radius. Returns whether the iteration accepted.
 fn check_nearest(a: &DMatrix<C64>, shift: C64, what: &str) -> bool {
-    let Some(found) = eig::nearest_eigenpair(a, shift) else { return false };
+    let Some(found) = eig::nearest_eigenpair(a, shift, None) else { return false };
     let mut spectrum = schur_eigenvalues(a);
     spectrum.sort_by(|x, y| (x - shift).norm().total_cmp(&(y - shift).norm()));
     let scale = a.norm().max(shift.norm());
@@ -134,9 +134,9 @@ fn a_shift_between_two_eigenvalues_or_on_a_jordan_block_is_refused() {
     // Equidistant eigenvalues: ratio 1, no convergence to either; a Jordan block: no ratio
     // below 1 to measure (the error shrinks like 1/k). Both must be left to the full solve.
     let diagonal = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![C64::new(1.0, 0.0), C64::new(3.0, 0.0), C64::new(10.0, 0.0)]));
-    assert!(eig::nearest_eigenpair(&diagonal, C64::new(2.0, 0.0)).is_none());
+    assert!(eig::nearest_eigenpair(&diagonal, C64::new(2.0, 0.0), None).is_none());
     let jordan = DMatrix::from_fn(4, 4, |i, j| C64::new(if i == j { 2.0 } else if j == i + 1 { 1.0 } else { 0.0 }, 0.0));
-    assert!(eig::nearest_eigenpair(&jordan, C64::new(2.01, 0.0)).is_none());
+    assert!(eig::nearest_eigenpair(&jordan, C64::new(2.01, 0.0), None).is_none());
     // A well-separated eigenvalue is found, and its radius is below the true distance.
     assert!(check_nearest(&diagonal, C64::new(1.001, 0.0005), "diagonal"));
 }

@@ -53,18 +53,25 @@ pub struct Isolated {
 }
 
 /// The eigenvalue of the square complex `a` nearest `shift`, its right and left eigenvectors and
-/// its isolation radius about `shift`; `None` when the iteration does not converge to a small
+/// its isolation radius about `shift`, from `start` (both iterations; a generic vector without
+/// it, or where it is not a nonzero finite `n`-vector); `None` when the iteration does not converge to a small
 /// residual, the two vectors' iterations disagree on the eigenvalue, or the input is not
 /// square, empty or finite.
-pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C) -> Option<Isolated> {
+pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C, start: Option<&DVector<C>>) -> Option<Isolated> {
     let n = a.nrows();
     if n == 0 || a.ncols() != n || !finite(shift) || a.iter().any(|v| !finite(*v)) {
         return None;
     }
     let norm = a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum::<f64>()).fold(shift.norm(), f64::max).max(f64::MIN_POSITIVE);
     let lu = ShiftedLu::new(n, n, |i, j| a[(i, j)], shift, f64::EPSILON * norm);
-    let right = converge(n, |x| lu.solve(x))?;
-    let left = converge(n, |x| lu.solve_transposed(x))?;
+    // A generic start (every eigenvector's component nonzero in general) unless one is given.
+    let mut x = match start {
+        Some(v) if v.len() == n && v.iter().all(|z| finite(*z)) && v.norm() > 0.0 => v.clone(),
+        _ => DVector::from_fn(n, |i, _| C::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7 + 0.3).sin())),
+    };
+    x.unscale_mut(x.norm());
+    let right = converge(x.clone(), |x| lu.solve(x))?;
+    let left = converge(x, |x| lu.solve_transposed(x))?;
     let value = shift + right.theta.inv();
     // Both iterations must have found the same eigenvalue, each vector with a small residual.
     let agree = (left.theta - right.theta).norm() <= 1e-10 * right.theta.norm();
@@ -88,12 +95,9 @@ struct Converged {
     ratio: Option<f64>,
 }
 
-/// Inverse iteration with `solve` (in place) from a generic start (every eigenvector's
-/// component nonzero in general) until a step changes the unit iterate by at most
-/// [`CONVERGED`]; `None` without that within [`MAX_SOLVES`] steps.
-fn converge(n: usize, solve: impl Fn(&mut [C])) -> Option<Converged> {
-    let mut x = DVector::from_fn(n, |i, _| C::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7 + 0.3).sin()));
-    x.unscale_mut(x.norm());
+/// Inverse iteration with `solve` (in place) from the unit `x` until a step changes the unit
+/// iterate by at most [`CONVERGED`]; `None` without that within [`MAX_SOLVES`] steps.
+fn converge(mut x: DVector<C>, solve: impl Fn(&mut [C])) -> Option<Converged> {
     let mut y = x.clone();
     let (mut previous, mut largest, mut ratios) = (f64::INFINITY, 0.0_f64, 0);
     for step in 0..MAX_SOLVES {

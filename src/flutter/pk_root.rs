@@ -16,7 +16,7 @@ use nalgebra::DMatrix;
 /// The shift is the seed moved by this fraction of `|s|` along the real axis, so that the
 /// convergence ratio of the iteration is measurable (the root itself may be much nearer the
 /// seed) while it converges in a few steps.
-const SHIFT_OFFSET: f64 = 2e-3;
+const SHIFT_OFFSET: f64 = 0.0;
 /// Slack on the score comparison for the rounding between the two routes (their scores of the
 /// same root agree to ≈ 1e-12) and on the rival MAC bound for that of the left vector.
 const SLACK: f64 = 1e-8;
@@ -43,7 +43,7 @@ fn root_of(value: C64, undamped: bool) -> C64 {
 pub(super) fn isolated_root(a: &DMatrix<C64>, undamped: bool, n: usize, seed: &Root) -> Option<Root> {
     let shift_s = seed.s + C64::new(SHIFT_OFFSET * seed.s.norm(), 0.0);
     let shift = if undamped { -shift_s * shift_s } else { shift_s };
-    let found = crate::eig::nearest_eigenpair(a, shift)?;
+    let found = crate::eig::nearest_eigenpair(a, shift, undamped.then_some(&seed.shape))?;
     let s = root_of(found.value, undamped);
     if !(s.im > 0.0) {
         return None;

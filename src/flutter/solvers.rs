@@ -202,6 +202,7 @@ impl<'a> PkSolver<'a> {
         PkSolver { model, matrices, memory: RefCell::new(Vec::new()), routes: Cell::new([0; 2]), full_only: false }
     }
 
+    #[cfg(test)]
     /// A p-k solver that solves for every root at every frequency (the reference the
     /// shift-invert route is checked against).
     pub(crate) fn with_full_solves(model: &'a ModalModel) -> Self {
@@ -256,6 +257,7 @@ impl<'a> PkSolver<'a> {
         Ok((a, false))
     }
 
+    #[cfg(test)]
     /// Frozen-aero solves so far by route: `[shift-invert accepted, every root]`.
     pub(crate) fn routes(&self) -> [usize; 2] {
         self.routes.get()

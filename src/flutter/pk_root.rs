@@ -17,6 +17,10 @@ use nalgebra::DMatrix;
 /// convergence ratio of the iteration is measurable (the root itself may be much nearer the
 /// seed) while it converges in a few steps.
 const SHIFT_OFFSET: f64 = 0.0;
+/// The shift-invert route is taken from this matrix order on; below it the complex QR of every
+/// root costs less (callgrind, Goland at 1..300 m/s: p-k 33 M instructions with shift-invert
+/// against 29 M at 3 modes, 55 M against 65 M at 4).
+pub(super) const SHIFT_INVERT_FROM: usize = 4;
 /// Slack on the score comparison for the rounding between the two routes (their scores of the
 /// same root agree to ≈ 1e-12) and on the rival MAC bound for that of the left vector.
 const SLACK: f64 = 1e-8;

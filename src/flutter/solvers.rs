@@ -2,7 +2,7 @@
 //! "p-k" method (§F3), plus exact divergence from the steady stiffness pencil (§F2).
 
 use super::eigen::{complexify, real_eigen_with_vectors, real_eigenvalues, vector_not_converged, C64};
-use super::pk_root::{full_root, isolated_root};
+use super::pk_root::{full_root, isolated_root, SHIFT_INVERT_FROM};
 use super::track::{assign_exclusive, best_match, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use nalgebra::{DMatrix, DVector};
@@ -227,12 +227,13 @@ impl<'a> PkSolver<'a> {
     /// `seed` for aero frozen at `ω` ([`super::pk_root`]). Without structural damping this is
     /// `s² = −μ` for the eigenvalues `μ` of the `n_r × n_r` matrix `M_s⁻¹(K_s − Q)`; with
     /// damping, the `2n_r` companion form. The one root by shift-invert iteration where that
-    /// proves it the pick, every root otherwise (and always with [`PkSolver::with_full_solves`]).
+    /// proves it the pick, every root otherwise (always below [`SHIFT_INVERT_FROM`], and with
+    /// `with_full_solves`).
     fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let (a, undamped) = self.frozen(speed_m_s, omega)?;
         let n = self.model.n_modes();
         let mut routes = self.routes.get();
-        let fast = if self.full_only { None } else { isolated_root(&a, undamped, n, seed) };
+        let fast = if self.full_only || a.nrows() < SHIFT_INVERT_FROM { None } else { isolated_root(&a, undamped, n, seed) };
         routes[usize::from(fast.is_none())] += 1;
         self.routes.set(routes);
         match fast {

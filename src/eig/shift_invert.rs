@@ -76,7 +76,7 @@ pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C, start: Option<&DVector<C>>) -
     // Both iterations must have found the same eigenvalue, each vector with a small residual.
     let agree = (left.theta - right.theta).norm() <= 1e-10 * right.theta.norm();
     let residual = (a * &right.x - &right.x * value).norm().max((a.tr_mul(&left.x) - &left.x * value).norm());
-    if !agree || !(residual <= RESIDUAL_TOL * norm) {
+    if !agree || residual.is_nan() || residual > RESIDUAL_TOL * norm {
         return None;
     }
     let ratio = right.ratio.zip(left.ratio).map(|(r, l)| r.max(l));

@@ -49,7 +49,7 @@ pub(super) fn isolated_root(a: &DMatrix<C64>, undamped: bool, n: usize, seed: &R
     let shift = if undamped { -shift_s * shift_s } else { shift_s };
     let found = crate::eig::nearest_eigenpair(a, shift, undamped.then_some(&seed.shape))?;
     let s = root_of(found.value, undamped);
-    if !(s.im > 0.0) {
+    if s.im.is_nan() || s.im <= 0.0 {
         return None;
     }
     let root = Root { s, shape: found.vector.rows(0, n).into_owned(), slope: None };

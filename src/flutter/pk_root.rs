@@ -2,7 +2,7 @@
 //! branch's seed: the eigenproblem is `A` = `M_s⁻¹(K_s − Q)` (eigenvalues `μ = −s²`, no
 //! structural damping) or its `2n_r` companion form (eigenvalues `s`). Two routes that pick
 //! the same root:
-//! - [`isolated_root`]: the one eigenvalue nearest a shift just beside the seed, by
+//! - [`isolated_root`]: the one eigenvalue nearest the seed, by
 //!   shift-invert iteration ([`crate::eig::nearest_eigenpair`]), accepted only when bounds on
 //!   every other root's MAC and distance show that none could score near it in
 //!   [`best_match_nearest`] ([`unrivalled`]) — then that root is the full pick, unambiguous;
@@ -13,10 +13,6 @@ use super::track::{best_match_nearest, unrivalled, Root};
 use super::FlutterError;
 use nalgebra::DMatrix;
 
-/// The shift is the seed moved by this fraction of `|s|` along the real axis, so that the
-/// convergence ratio of the iteration is measurable (the root itself may be much nearer the
-/// seed) while it converges in a few steps.
-const SHIFT_OFFSET: f64 = 0.0;
 /// The shift-invert route is taken from this matrix order on; below it the complex QR of every
 /// root costs less (callgrind, Goland at 1..300 m/s: p-k 33 M instructions with shift-invert
 /// against 29 M at 3 modes, 55 M against 65 M at 4).
@@ -34,19 +30,18 @@ fn root_of(value: C64, undamped: bool) -> C64 {
     }
 }
 
-/// The root continuing `seed` by shift-invert iteration about `seed.s + SHIFT_OFFSET |s|`, or
+/// The root continuing `seed` by shift-invert iteration about `seed.s` (from its shape), or
 /// `None` when it cannot prove that this root is [`full_root`]'s pick ([`unrivalled`]). `n` is
 /// the number of modes (the shape is the first `n` components). A rival root `s'` is bounded
 /// two ways:
 /// - its MAC to the seed: its eigenvector `v'` is orthogonal to the left eigenvector `w` of the
 ///   root (`wᴴ v' = 0`), so `MAC(seed, v') ≤ 1 − MAC(seed, w)` (`|ŝᴴ v̂'| ≤ ‖ŝ − α ŵ‖` for every
 ///   `α`); without damping only, where the shape is the whole eigenvector;
-/// - its distance from the seed, from the isolation radius `r` about the shift `σ`:
-///   `|s' − σ_s| ≥ r` with damping, `|s'² − σ_s²| ≥ r` without, i.e.
-///   `|s' − σ_s| ≥ √(|σ_s|² + r) − |σ_s|`.
+/// - its distance from the seed, from the isolation radius `r` about the shift:
+///   `|s' − s| ≥ r` with damping, `|s'² − s²| ≥ r` without, i.e. `|s' − s| ≥ √(|s|² + r) − |s|`
+///   (`|s'² − s²| ≤ |s' − s|(|s' − s| + 2|s|)`).
 pub(super) fn isolated_root(a: &DMatrix<C64>, undamped: bool, n: usize, seed: &Root) -> Option<Root> {
-    let shift_s = seed.s + C64::new(SHIFT_OFFSET * seed.s.norm(), 0.0);
-    let shift = if undamped { -shift_s * shift_s } else { shift_s };
+    let shift = if undamped { -seed.s * seed.s } else { seed.s };
     let found = crate::eig::nearest_eigenpair(a, shift, undamped.then_some(&seed.shape))?;
     let s = root_of(found.value, undamped);
     if s.im.is_nan() || s.im <= 0.0 {
@@ -60,8 +55,7 @@ pub(super) fn isolated_root(a: &DMatrix<C64>, undamped: bool, n: usize, seed: &R
         1.0
     };
     let r = found.alone_within;
-    let from_shift = if undamped { r / ((shift_s.norm_sqr() + r).sqrt() + shift_s.norm()) } else { r };
-    let rival_distance = (from_shift - (seed.s - shift_s).norm()).max(0.0);
+    let rival_distance = if undamped { r / ((seed.s.norm_sqr() + r).sqrt() + seed.s.norm()) } else { r };
     unrivalled(seed, &root, rival_mac, rival_distance, SLACK).then_some(root)
 }
 

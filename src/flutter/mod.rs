@@ -8,6 +8,7 @@ pub(crate) mod eigen;
 mod hermite;
 mod model;
 mod pk_assess;
+mod pk_root;
 mod solvers;
 mod track;
 

@@ -63,7 +63,7 @@ pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C, start: Option<&DVector<C>>) -
         return None;
     }
     let norm = a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum::<f64>()).fold(shift.norm(), f64::max).max(f64::MIN_POSITIVE);
-    let lu = ShiftedLu::new(n, n, |i, j| a[(i, j)], shift, f64::EPSILON * norm);
+    let lu = ShiftedLu::<0>::new(n, n, |i, j| a[(i, j)], shift, f64::EPSILON * norm);
     // A generic start (every eigenvector's component nonzero in general) unless one is given.
     let mut x = match start {
         Some(v) if v.len() == n && v.iter().all(|z| finite(*z)) && v.norm() > 0.0 => v.clone(),

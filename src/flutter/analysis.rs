@@ -10,7 +10,8 @@
 //! grid ([`super::pk_assess`]); p-k supplies the locus.
 
 use super::core::{continue_branches, locate_crossings, Continuation, StabilityParams};
-use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace, PkSolver};
+use super::pk::PkSolver;
+use super::solvers::{divergence_speed, state_eigenvalues, structural_roots, StateSpace};
 use super::track::{BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
 use serde::Serialize;

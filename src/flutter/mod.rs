@@ -7,6 +7,7 @@ pub mod core;
 pub(crate) mod eigen;
 mod hermite;
 mod model;
+mod pk;
 mod pk_assess;
 mod pk_root;
 mod solvers;
@@ -17,7 +18,8 @@ pub(crate) use analysis::{check_speeds, Core};
 pub(crate) use base_grid::core_base_grid;
 pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
 pub use solvers::{divergence_speed, state_eigenvalues};
-pub(crate) use solvers::{structural_roots, StateSpace, PkSolver};
+pub(crate) use pk::PkSolver;
+pub(crate) use solvers::{structural_roots, StateSpace};
 pub use track::{BranchSolver, Extremes, Root};
 
 /// Failures of the stability solvers.

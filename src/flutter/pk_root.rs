@@ -76,7 +76,8 @@ pub(super) fn full_root(a: &DMatrix<C64>, undamped: bool, n: usize, seed: &Root)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flutter::solvers::{structural_roots, PkSolver};
+    use crate::flutter::pk::PkSolver;
+    use crate::flutter::solvers::structural_roots;
     use crate::flutter::track::BranchSolver;
     use crate::{Case, StripTheory, WingModel};
 

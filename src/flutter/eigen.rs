@@ -3,6 +3,7 @@
 //! assurance criterion (§F5).
 
 use super::FlutterError;
+use crate::eig::{HessenbergVectors, RealEigenWorkspace};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Complex f64.
@@ -22,10 +23,14 @@ pub(crate) fn real_eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>, FlutterErro
     })
 }
 
-/// [`real_eigenvalues`] and the eigenvector solver of the same matrix from one reduction
-/// ([`crate::eig::eigenvalues_and_vectors`]); a non-finite matrix is [`FlutterError::SingularMass`].
-pub fn real_eigen_with_vectors(a: &DMatrix<f64>) -> Result<(Vec<C64>, crate::eig::HessenbergVectors), FlutterError> {
-    crate::eig::eigenvalues_and_vectors(a).map_err(|e| match e {
+/// [`real_eigenvalues`] and the eigenvector solver of the same matrix from one reduction, in the
+/// reused buffers of `work` ([`crate::eig::RealEigenWorkspace::solve`]); a non-finite matrix is
+/// [`FlutterError::SingularMass`].
+pub fn real_eigen_with_vectors<'w>(
+    work: &'w mut RealEigenWorkspace,
+    a: &DMatrix<f64>,
+) -> Result<(&'w [C64], &'w HessenbergVectors), FlutterError> {
+    work.solve(a).map_err(|e| match e {
         crate::eig::EigError::NonFinite => FlutterError::SingularMass,
         _ => FlutterError::NotConverged { what: "real Francis QR", iterations: crate::eig::max_sweeps(a.nrows()) },
     })

@@ -4,6 +4,7 @@
 use super::eigen::{real_eigen_with_vectors, real_eigenvalues, vector_not_converged, C64};
 use super::track::{assign_exclusive, best_match, best_match_nearest, BranchSolver, Extremes, Root};
 use super::{Flow, FlutterError, ModalModel};
+use crate::eig::RealEigenWorkspace;
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
 use std::collections::VecDeque;
@@ -48,13 +49,13 @@ fn product(u: &[C64], v: &[C64]) -> C64 {
 /// first-order state matrix `a` at one speed, with their modal shapes and `ds/dU` (§F5:
 /// `ds/dU = uᵀ (dA/dU) v / (uᵀ v)` with `v` the right eigenvector of `A` and `u` the right
 /// eigenvector of `Aᵀ` for the same `s`, the conjugate of the left eigenvector of the real `A`).
-fn roots_with_slopes(model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
+fn roots_with_slopes(work: &mut RealEigenWorkspace, model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, derivative: &SpeedDerivative) -> Result<Vec<Root>, FlutterError> {
     let n = model.n_modes();
     let tol = model.oscillatory_threshold_rad_s();
-    let (values, vectors) = real_eigen_with_vectors(a)?;
+    let (values, vectors) = real_eigen_with_vectors(work, a)?;
     let da = derivative.at(speed_m_s);
     let mut roots = Vec::with_capacity(values.len() / 2);
-    for s in values.into_iter().filter(|s| s.im > tol) {
+    for s in values.iter().copied().filter(|s| s.im > tol) {
         let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
         roots.push(Root { s, shape: v.rows(0, n).into_owned(), slope: slope(&da, u.as_ref(), &v) });
     }
@@ -74,10 +75,10 @@ fn slope(da: &[f64], u: Option<&DVector<C64>>, v: &DVector<C64>) -> Option<C64> 
 /// choice, with vectors only for the candidates near enough to be chosen
 /// ([`best_match_nearest`]) and `ds/dU` for the one chosen: the root and the flag are those
 /// of [`roots_with_slopes`] followed by [`best_match`].
-fn root_continuing(model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, derivative: &SpeedDerivative, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
+fn root_continuing(work: &mut RealEigenWorkspace, model: &ModalModel, a: &DMatrix<f64>, speed_m_s: f64, derivative: &SpeedDerivative, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
     let tol = model.oscillatory_threshold_rad_s();
-    let (values, vectors) = real_eigen_with_vectors(a)?;
-    let values: Vec<C64> = values.into_iter().filter(|s| s.im > tol).collect();
+    let (values, vectors) = real_eigen_with_vectors(work, a)?;
+    let values: Vec<C64> = values.iter().copied().filter(|s| s.im > tol).collect();
     let mut shaped = Vec::new();
     let found = best_match_nearest(seed, &values, |s| {
         let (v, u) = vectors.pair(s).ok_or_else(vector_not_converged)?;
@@ -115,13 +116,15 @@ pub struct StateSpace<'a> {
     parts: Option<(DMatrix<f64>, SpeedDerivative)>,
     /// The roots of the [`CACHED_SPEEDS`] speeds last asked for, least recent first.
     cache: RefCell<VecDeque<(f64, Rc<[Root]>)>>,
+    /// The eigen-solver's buffers, reused from speed to speed.
+    work: RefCell<RealEigenWorkspace>,
 }
 
 impl<'a> StateSpace<'a> {
     /// A state-space solver for one model and flow.
     pub fn new(model: &'a ModalModel, flow: Flow) -> Self {
         let parts = model.inverse_total_mass().zip(SpeedDerivative::new(model, flow));
-        StateSpace { model, flow, parts, cache: RefCell::new(VecDeque::with_capacity(CACHED_SPEEDS)) }
+        StateSpace { model, flow, parts, cache: RefCell::new(VecDeque::with_capacity(CACHED_SPEEDS)), work: RefCell::default() }
     }
 }
 
@@ -133,7 +136,7 @@ impl StateSpace<'_> {
         }
         let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
         let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
-        let roots: Rc<[Root]> = roots_with_slopes(self.model, &a, speed_m_s, derivative)?.into();
+        let roots: Rc<[Root]> = roots_with_slopes(&mut self.work.borrow_mut(), self.model, &a, speed_m_s, derivative)?.into();
         let mut cache = self.cache.borrow_mut();
         if cache.len() == CACHED_SPEEDS {
             cache.pop_front();
@@ -172,7 +175,7 @@ impl BranchSolver for StateSpace<'_> {
         }
         let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
         let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
-        root_continuing(self.model, &a, speed_m_s, derivative, seed)
+        root_continuing(&mut self.work.borrow_mut(), self.model, &a, speed_m_s, derivative, seed)
     }
 
     fn follow_all(&self, speed_m_s: f64, seeds: &[Option<Root>]) -> Result<Vec<Option<(Root, bool)>>, FlutterError> {

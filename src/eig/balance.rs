@@ -22,6 +22,8 @@ const MAX_SCALE_STEPS: usize = 64;
 /// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
 pub(crate) fn balance<const N: usize>(a: &mut [f64], n_dyn: usize, mut scale: Option<&mut [f64]>) {
     let n = if N == 0 { n_dyn } else { N };
+    // The exact length, so that the compiler can see every index in range.
+    let a = &mut a[..n * n];
     let sqrdx = RADIX * RADIX;
     for _sweep in 0..MAX_BALANCE_SWEEPS {
         let mut done = true;

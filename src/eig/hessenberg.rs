@@ -18,6 +18,8 @@ use nalgebra::Complex;
 /// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
 pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, u: &mut [f64], f: &mut [f64], mut kept: Option<&mut [f64]>) {
     let n = if N == 0 { n_dyn } else { N };
+    // The exact lengths, so that the compiler can see indices in range.
+    let (a, u, f) = (&mut a[..n * n], &mut u[..n], &mut f[..n]);
     for m in 1..n.saturating_sub(1) {
         let col = m - 1;
         let mut scale = 0.0;

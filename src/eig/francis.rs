@@ -147,11 +147,15 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
         // 4. Chase the bulge from row m to the bottom of the window.
         for k in m..nn {
             let last = k + 1 == nn;
+            // Rows k, k+1 (and k+2 but at the last step), split once: the reflector's inputs
+            // and outputs in column k − 1 and the row update over the window's columns k..hi.
+            let (r0, rest) = h[k * n..].split_at_mut(n);
+            let (r1, rest) = rest.split_at_mut(n);
             let mut scale = 0.0;
             if k != m {
-                p = h[k * n + k - 1];
-                q = h[(k + 1) * n + k - 1];
-                r = if last { 0.0 } else { h[(k + 2) * n + k - 1] };
+                p = r0[k - 1];
+                q = r1[k - 1];
+                r = if last { 0.0 } else { rest[k - 1] };
                 // Normalise only when p² + q² + r² could over- or underflow: keeps a
                 // division off the bulge chase's critical path.
                 scale = p.abs() + q.abs() + r.abs();
@@ -170,10 +174,10 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
             }
             if k == m {
                 if l != m {
-                    h[k * n + k - 1] = -h[k * n + k - 1];
+                    r0[k - 1] = -r0[k - 1];
                 }
             } else {
-                h[k * n + k - 1] = -s * scale;
+                r0[k - 1] = -s * scale;
             }
             p += s;
             let inv_s = 1.0 / s;
@@ -187,8 +191,6 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
             // the window's rows l..=min(nn, k + 3) (whole rows as exact chunks, so that the
             // loops carry no index arithmetic; the column range is checked once per row against
             // the row length, a loop invariant).
-            let (r0, rest) = h[k * n..].split_at_mut(n);
-            let (r1, rest) = rest.split_at_mut(n);
             let (r0, r1) = (&mut r0[k..hi], &mut r1[k..hi]);
             let rows = l * n..(nn.min(k + 3) + 1) * n;
             if last {

@@ -232,6 +232,15 @@ fn bad_input_is_refused() {
     let mut nan = DMatrix::identity(3, 3);
     nan[(1, 2)] = f64::NAN;
     assert_eq!(eig::eigenvalues(&nan), Err(EigError::NonFinite));
+    // ±∞ anywhere, and the largest finite values (which must not be taken for ∞), 12×12 and 6×6.
+    for n in [6, 12] {
+        for (v, refused) in [(f64::INFINITY, true), (f64::NEG_INFINITY, true), (f64::MAX, false), (-f64::MAX, false)] {
+            let mut a = DMatrix::identity(n, n);
+            a[(n - 1, 0)] = v;
+            assert_eq!(eig::eigenvalues(&a) == Err(EigError::NonFinite), refused, "n = {n}, entry {v}");
+            assert_eq!(eig::RealEigenWorkspace::default().solve(&a).err() == Some(EigError::NonFinite), refused, "n = {n}, entry {v}");
+        }
+    }
     assert!(matches!(eig::eigenvalues(&DMatrix::zeros(2, 3)), Err(EigError::Dimension { .. })));
     let (mut re, mut im) = ([0.0; 2], [0.0; 3]);
     let err = eig::eigenvalues_in_place(&mut [0.0; 9], 3, &mut re, &mut im).unwrap_err();

@@ -84,6 +84,13 @@ pub(crate) fn sign(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Whether every entry is finite: `v − v` is `0` for a finite `v` and NaN for `±∞` or NaN, and
+/// a sum of zeros stays `0` while a NaN term makes it NaN — one branch-free pass the compiler
+/// can run two lanes at a time, instead of a test and an early exit per entry.
+fn all_finite(a: &[f64]) -> bool {
+    a.iter().fold(0.0, |sum, v| sum + (v - v)) == 0.0
+}
+
 /// Eigenvalues of the row-major `n × n` matrix in `a` (destroyed: it holds the quasi-triangular
 /// remains on return).
 ///
@@ -118,7 +125,7 @@ pub fn eigenvalues_in_place_with_cap(
     if a.len() != n * n || out_re.len() < n || out_im.len() < n {
         return Err(EigError::Dimension { n, matrix_len: a.len(), out_re_len: out_re.len(), out_im_len: out_im.len() });
     }
-    if a.iter().any(|v| !v.is_finite()) {
+    if !all_finite(a) {
         return Err(EigError::NonFinite);
     }
     match n {
@@ -191,7 +198,7 @@ impl RealEigenWorkspace {
         if a.ncols() != n {
             return Err(EigError::Dimension { n, matrix_len: a.len(), out_re_len: n, out_im_len: n });
         }
-        if a.iter().any(|v| !v.is_finite()) {
+        if !all_finite(a.as_slice()) {
             return Err(EigError::NonFinite);
         }
         // nalgebra is column-major: read the row-major buffer straight from it.

@@ -84,11 +84,11 @@ pub(crate) fn sign(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Whether every entry is finite: `v − v` is `0` for a finite `v` and NaN for `±∞` or NaN, and
-/// a sum of zeros stays `0` while a NaN term makes it NaN — one branch-free pass the compiler
-/// can run two lanes at a time, instead of a test and an early exit per entry.
+/// Whether every entry is finite: `0 · v` is `±0` for a finite `v` and NaN for `±∞` or NaN, and
+/// a sum of zeros stays zero while a NaN term makes it NaN — one branch-free pass instead of a
+/// test and an early exit per entry.
 fn all_finite(a: &[f64]) -> bool {
-    a.iter().fold(0.0, |sum, v| sum + (v - v)) == 0.0
+    a.iter().fold(0.0, |sum, v| sum + 0.0 * v) == 0.0
 }
 
 /// Eigenvalues of the row-major `n × n` matrix in `a` (destroyed: it holds the quasi-triangular

@@ -134,8 +134,7 @@ impl StateSpace<'_> {
         if let Some(roots) = self.cached(speed_m_s) {
             return Ok(roots);
         }
-        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
-        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        let (a, derivative) = self.state_matrix(speed_m_s)?;
         let roots: Rc<[Root]> = roots_with_slopes(&mut self.work.borrow_mut(), self.model, &a, speed_m_s, derivative)?.into();
         let mut cache = self.cache.borrow_mut();
         if cache.len() == CACHED_SPEEDS {
@@ -143,6 +142,12 @@ impl StateSpace<'_> {
         }
         cache.push_back((speed_m_s, roots.clone()));
         Ok(roots)
+    }
+
+    /// The state matrix at `speed_m_s` and the solver's `dA/dU`.
+    fn state_matrix(&self, speed_m_s: f64) -> Result<(DMatrix<f64>, &SpeedDerivative), FlutterError> {
+        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
+        Ok((self.model.state_matrix_with(self.flow, speed_m_s, minv), derivative))
     }
 
     /// The kept roots at `speed_m_s`, made the most recent; `None` when not kept.
@@ -157,8 +162,7 @@ impl StateSpace<'_> {
     /// The extremes over every oscillatory root at a speed from the eigenvalues alone (no
     /// eigenvectors, nothing cached): the same values to the bit as [`BranchSolver::extremes`].
     pub(crate) fn eigenvalue_extremes(&self, speed_m_s: f64) -> Result<Extremes, FlutterError> {
-        let (minv, _) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
-        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        let (a, _) = self.state_matrix(speed_m_s)?;
         let tol = self.model.oscillatory_threshold_rad_s();
         Ok(Extremes::of(real_eigenvalues(&a)?.into_iter().filter(|s| s.im > tol)))
     }
@@ -173,8 +177,7 @@ impl BranchSolver for StateSpace<'_> {
         if let Some(oscillatory) = self.cached(speed_m_s) {
             return Ok(best_match(seed, &oscillatory).map(|(i, amb)| (oscillatory[i].clone(), amb)));
         }
-        let (minv, derivative) = self.parts.as_ref().ok_or(FlutterError::SingularMass)?;
-        let a = self.model.state_matrix_with(self.flow, speed_m_s, minv);
+        let (a, derivative) = self.state_matrix(speed_m_s)?;
         root_continuing(&mut self.work.borrow_mut(), self.model, &a, speed_m_s, derivative, seed)
     }
 

@@ -19,7 +19,7 @@ pub(crate) use base_grid::core_base_grid;
 pub use model::{reference_frequency, Flow, ModalModel, OSCILLATORY_FRACTION};
 pub use solvers::{divergence_speed, state_eigenvalues};
 pub(crate) use pk::PkSolver;
-pub(crate) use solvers::{structural_roots, StateSpace};
+pub(crate) use solvers::{structural_roots, SpeedDerivative, StateSpace};
 pub use track::{BranchSolver, Extremes, Root};
 
 /// Failures of the stability solvers.

@@ -12,16 +12,22 @@ use std::rc::Rc;
 
 /// The state matrix as a polynomial in speed, `A(U) = A₀ + U A₁ + U² A₂` (§F1: every term of
 /// §F2/§F4 carries `U⁰`, `U¹` or `U²`, and `(M_s − M_0)⁻¹` does not depend on `U`), kept as
-/// `A₁`, `A₂` for the speed derivative `dA/dU = A₁ + 2U A₂`.
-struct SpeedDerivative {
+/// `A₁`, `A₂` for the speed derivative `dA/dU = A₁ + 2U A₂` (exact: from `A(0)`, `A(±1)`).
+pub(crate) struct SpeedDerivative {
     linear: DMatrix<f64>,
     quadratic: DMatrix<f64>,
 }
 
 impl SpeedDerivative {
-    fn new(model: &ModalModel, flow: Flow) -> Option<Self> {
+    /// `A₁`, `A₂` of `model`'s state matrix for `flow`; `None` when `M_s − M_0` is singular.
+    pub(crate) fn new(model: &ModalModel, flow: Flow) -> Option<Self> {
         let (a0, a1, am1) = (model.state_matrix(flow, 0.0)?, model.state_matrix(flow, 1.0)?, model.state_matrix(flow, -1.0)?);
         Some(SpeedDerivative { linear: (&a1 - &am1) * 0.5, quadratic: (&a1 + &am1) * 0.5 - a0 })
+    }
+
+    /// `dA/dU = A₁ + 2U A₂` at `speed_m_s` as a matrix.
+    pub(crate) fn matrix(&self, speed_m_s: f64) -> DMatrix<f64> {
+        DMatrix::from_vec(self.linear.nrows(), self.linear.ncols(), self.at(speed_m_s))
     }
 
     /// `dA/dU = A₁ + 2U A₂` at `speed_m_s`, column-major.

@@ -210,7 +210,7 @@ fn divergence_root(model: &crate::flutter::ModalModel, nu: C64) -> Option<Diverg
 fn flutter_root(wing: &WingModel, flow: Flow, u: f64, f_hz: f64, nonsmooth: &mut Vec<String>) -> Option<FlutterRoot> {
     let root = wing.model.state_matrix(flow, u).and_then(|matrix| {
         let (root, gap) = simple_root(&matrix, C64::new(0.0, f_hz * TAU))?;
-        let d_speed = root.first(&root::state_matrix_speed_derivative(&wing.model, flow, u)?);
+        let d_speed = root.first(&crate::flutter::SpeedDerivative::new(&wing.model, flow)?.matrix(u));
         Some(FlutterRoot { speed: u, matrix, root, gap, d_speed })
     });
     let before = nonsmooth.len();

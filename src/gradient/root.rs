@@ -1,22 +1,12 @@
-//! Sensitivities of one simple eigenvalue (theory.md §G1, §G6): the exact speed derivative of
-//! the state matrix, the first- and second-order eigenvalue perturbation from the right and left
-//! eigenvectors (`∂λ = uᵀ(∂A)v / (uᵀv)`), and the choice of the eigenvalue that continues a
-//! given one.
+//! Sensitivities of one simple eigenvalue (theory.md §G1, §G6): the first- and second-order
+//! eigenvalue perturbation from the right and left eigenvectors (`∂λ = uᵀ(∂A)v / (uᵀv)`), and
+//! the choice of the eigenvalue that continues a given one. The state matrix's exact speed
+//! derivative is the stability core's [`crate::flutter::SpeedDerivative`].
 
 use crate::eig;
 use crate::flutter::eigen::{complexify, C64};
-use crate::flutter::{Flow, ModalModel};
+use crate::flutter::ModalModel;
 use nalgebra::{DMatrix, DVector};
-
-/// `∂A/∂U` at speed `u ≠ 0`, exact: `A(U) = A_0 + U A_1 + U² A_2` (§F1, §F4: every entry of
-/// the SQU and lag-state matrices is a polynomial of degree ≤ 2 in `U`), so
-/// `∂A/∂U = [A(u) − A(−u)]/(2u) + [A(u) + A(−u) − 2A(0)]/u`. `None` when `M_s − M_0` is singular.
-pub(crate) fn state_matrix_speed_derivative(model: &ModalModel, flow: Flow, u: f64) -> Option<DMatrix<f64>> {
-    let plus = model.state_matrix(flow, u)?;
-    let minus = model.state_matrix(flow, -u)?;
-    let zero = model.state_matrix(flow, 0.0)?;
-    Some((&plus - &minus) / (2.0 * u) + (&plus + &minus - zero * 2.0) / u)
-}
 
 /// A simple eigenvalue `λ` of a real matrix `A` prepared for its derivatives along any
 /// `∂A` (theory.md §G1, §G6): the right and left eigenvectors `A v = λ v`, `Aᵀ u = λ u`, and

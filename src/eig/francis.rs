@@ -33,12 +33,104 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
     wi: &mut [f64],
     max_sweeps: usize,
 ) -> Result<usize, EigError> {
-    let n = if N == 0 { n_dyn } else { N };
+    if N == 0 {
+        let n = n_dyn;
+        qr(&mut Flat { h: &mut h[..n * n], n }, n, &mut wr[..n], &mut wi[..n], max_sweeps)
+    } else {
+        qr(&mut h.as_chunks_mut::<N>().0[..N], N, &mut wr[..N], &mut wi[..N], max_sweeps)
+    }
+}
+
+/// Row access to a row-major `n × n` matrix: entries and whole rows (each of length `n`).
+trait Rows {
+    /// Entry `(i, j)`.
+    fn at(&self, i: usize, j: usize) -> f64;
+    /// Entry `(i, j)`, writable.
+    fn at_mut(&mut self, i: usize, j: usize) -> &mut f64;
+    /// Rows `k`, `k + 1`.
+    fn two(&mut self, k: usize) -> [&mut [f64]; 2];
+    /// Rows `k`, `k + 1`, `k + 2`.
+    fn three(&mut self, k: usize) -> [&mut [f64]; 3];
+    /// `f` on rows `rows`, in order.
+    fn each(&mut self, rows: std::ops::Range<usize>, f: impl FnMut(&mut [f64]));
+}
+
+/// A compile-time order: rows are `[f64; N]`, so that every column index is checked against a
+/// constant (and most checks fold away).
+impl<const N: usize> Rows for [[f64; N]] {
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self[i][j]
+    }
+    #[inline(always)]
+    fn at_mut(&mut self, i: usize, j: usize) -> &mut f64 {
+        &mut self[i][j]
+    }
+    #[inline(always)]
+    fn two(&mut self, k: usize) -> [&mut [f64]; 2] {
+        let [a, b] = &mut self[k..k + 2] else { unreachable!("two rows") };
+        [a, b]
+    }
+    #[inline(always)]
+    fn three(&mut self, k: usize) -> [&mut [f64]; 3] {
+        let [a, b, c] = &mut self[k..k + 3] else { unreachable!("three rows") };
+        [a, b, c]
+    }
+    #[inline(always)]
+    fn each(&mut self, rows: std::ops::Range<usize>, mut f: impl FnMut(&mut [f64])) {
+        self[rows].iter_mut().for_each(|row| f(row));
+    }
+}
+
+/// Any order: the flat row-major buffer of length `n²`.
+struct Flat<'a> {
+    h: &'a mut [f64],
+    n: usize,
+}
+
+impl Rows for Flat<'_> {
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.h[i * self.n + j]
+    }
+    #[inline(always)]
+    fn at_mut(&mut self, i: usize, j: usize) -> &mut f64 {
+        &mut self.h[i * self.n + j]
+    }
+    #[inline(always)]
+    fn two(&mut self, k: usize) -> [&mut [f64]; 2] {
+        let n = self.n;
+        let (a, b) = self.h[k * n..(k + 2) * n].split_at_mut(n);
+        [a, b]
+    }
+    #[inline(always)]
+    fn three(&mut self, k: usize) -> [&mut [f64]; 3] {
+        let n = self.n;
+        let (a, rest) = self.h[k * n..(k + 3) * n].split_at_mut(n);
+        let (b, c) = rest.split_at_mut(n);
+        [a, b, c]
+    }
+    #[inline(always)]
+    fn each(&mut self, rows: std::ops::Range<usize>, f: impl FnMut(&mut [f64])) {
+        let n = self.n;
+        self.h[rows.start * n..rows.end * n].chunks_exact_mut(n).for_each(f);
+    }
+}
+
+/// The QR iteration on `h` (order `n`; `wr`, `wi` of length `n`).
+#[inline(always)]
+fn qr<R: Rows + ?Sized>(
+    h: &mut R,
+    n: usize,
+    wr: &mut [f64],
+    wi: &mut [f64],
+    max_sweeps: usize,
+) -> Result<usize, EigError> {
     let eps = f64::EPSILON;
     let mut anorm = 0.0;
     for i in 0..n {
         for j in i.saturating_sub(1)..n {
-            anorm += h[i * n + j].abs();
+            anorm += h.at(i, j).abs();
         }
     }
     // `hi` is one past the bottom of the active window (`nn = hi − 1`).
@@ -50,20 +142,25 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
     let mut sweeps = 0usize;
     while hi > 0 {
         let nn = hi - 1;
-        // 1. Deflation: find the top `l` of the unreduced bottom block.
+        // 1. Deflation: find the top `l` of the unreduced bottom block (`below` = |h[l][l]|,
+        //    carried up the diagonal).
         let mut l = nn;
+        let mut below = h.at(nn, nn).abs();
         while l > 0 {
-            let mut s = h[(l - 1) * n + l - 1].abs() + h[l * n + l].abs();
+            let above = h.at(l - 1, l - 1).abs();
+            let mut s = above + below;
             if s == 0.0 {
                 s = anorm;
             }
-            if h[l * n + l - 1].abs() <= eps * s {
-                h[l * n + l - 1] = 0.0;
+            let sub = h.at_mut(l, l - 1);
+            if sub.abs() <= eps * s {
+                *sub = 0.0;
                 break;
             }
+            below = above;
             l -= 1;
         }
-        let mut x = h[nn * n + nn];
+        let mut x = h.at(nn, nn);
         if l == nn {
             wr[nn] = x + t;
             wi[nn] = 0.0;
@@ -71,8 +168,8 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
             its = 0;
             continue;
         }
-        let mut y = h[(nn - 1) * n + nn - 1];
-        let mut w = h[nn * n + nn - 1] * h[(nn - 1) * n + nn];
+        let mut y = h.at(nn - 1, nn - 1);
+        let mut w = h.at(nn, nn - 1) * h.at(nn - 1, nn);
         if l + 1 == nn {
             // Bottom 2×2 block: eigenvalues of [[y, ·], [·, x]] with off-diagonal product w.
             let p = 0.5 * (y - x);
@@ -102,128 +199,156 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
         if its > 0 && its.is_multiple_of(10) {
             t += x;
             for i in 0..hi {
-                h[i * n + i] -= x;
+                *h.at_mut(i, i) -= x;
             }
-            let s = h[nn * n + nn - 1].abs() + h[(nn - 1) * n + nn - 2].abs();
+            let s = h.at(nn, nn - 1).abs() + h.at(nn - 1, nn - 2).abs();
             x = 0.75 * s;
             y = x;
             w = -0.4375 * s * s;
         }
         its += 1;
         sweeps += 1;
-        // 3. Bulge start: the direction of the first column of (H − s₁)(H − s₂) at row m,
-        //    scaled by h[m+1][m] so that no division is needed (the reflector and both tests
-        //    depend only on the direction of (p, q, r)); normalised once m is chosen.
-        let mut m = nn - 2;
-        let (mut p, mut q, mut r);
-        loop {
-            let z = h[m * n + m];
-            let rr = x - z;
-            let ss = y - z;
-            let sub = h[(m + 1) * n + m];
-            p = rr * ss - w + h[m * n + m + 1] * sub;
-            q = (h[(m + 1) * n + m + 1] - z - rr - ss) * sub;
-            r = h[(m + 2) * n + m + 1] * sub;
-            if m == l {
-                break;
-            }
-            let u = h[m * n + m - 1].abs() * (q.abs() + r.abs());
-            let v = p.abs() * (h[(m - 1) * n + m - 1].abs() + z.abs() + h[(m + 1) * n + m + 1].abs());
-            if u <= eps * v {
-                break;
-            }
-            m -= 1;
-        }
-        let inv_s = 1.0 / (p.abs() + q.abs() + r.abs());
-        p *= inv_s;
-        q *= inv_s;
-        r *= inv_s;
-        for i in m + 2..hi {
-            h[i * n + i - 2] = 0.0;
-            if i != m + 2 {
-                h[i * n + i - 3] = 0.0;
-            }
-        }
-        // 4. Chase the bulge from row m to the bottom of the window.
-        for k in m..nn {
-            let last = k + 1 == nn;
-            // Rows k, k+1 (and k+2 but at the last step), split once: the reflector's inputs
-            // and outputs in column k − 1 and the row update over the window's columns k..hi.
-            let (r0, rest) = h[k * n..].split_at_mut(n);
-            let (r1, rest) = rest.split_at_mut(n);
-            let mut scale = 0.0;
-            if k != m {
-                p = r0[k - 1];
-                q = r1[k - 1];
-                r = if last { 0.0 } else { rest[k - 1] };
-                // Normalise only when p² + q² + r² could over- or underflow: keeps a
-                // division off the bulge chase's critical path.
-                scale = p.abs() + q.abs() + r.abs();
-                if scale != 0.0 && !(SAFE_MIN..=SAFE_MAX).contains(&scale) {
-                    let inv = 1.0 / scale;
-                    p *= inv;
-                    q *= inv;
-                    r *= inv;
-                } else {
-                    scale = 1.0;
-                }
-            }
-            let s = sign((p * p + q * q + r * r).sqrt(), p);
-            if s == 0.0 {
-                continue;
-            }
-            if k == m {
-                if l != m {
-                    r0[k - 1] = -r0[k - 1];
-                }
-            } else {
-                r0[k - 1] = -s * scale;
-            }
-            p += s;
-            let inv_s = 1.0 / s;
-            let xr = p * inv_s;
-            let yr = q * inv_s;
-            let zr = r * inv_s;
-            let inv_p = 1.0 / p;
-            q *= inv_p;
-            r *= inv_p;
-            // Rows k, k+1, k+2 over the window's columns k..hi, then columns k, k+1, k+2 over
-            // the window's rows l..=min(nn, k + 3) (whole rows as exact chunks, so that the
-            // loops carry no index arithmetic; the column range is checked once per row against
-            // the row length, a loop invariant).
-            let (r0, r1) = (&mut r0[k..hi], &mut r1[k..hi]);
-            let rows = l * n..(nn.min(k + 3) + 1) * n;
-            if last {
-                for (a0, a1) in r0.iter_mut().zip(r1.iter_mut()) {
-                    let pp = *a0 + q * *a1;
-                    *a1 -= pp * yr;
-                    *a0 -= pp * xr;
-                }
-                for row in h[rows].chunks_exact_mut(n) {
-                    if let [c0, c1] = &mut row[k..k + 2] {
-                        let pp = xr * *c0 + yr * *c1;
-                        *c1 -= pp * q;
-                        *c0 -= pp;
-                    }
-                }
-            } else {
-                let r2 = &mut rest[k..hi];
-                for ((a0, a1), a2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
-                    let pp = *a0 + q * *a1 + r * *a2;
-                    *a2 -= pp * zr;
-                    *a1 -= pp * yr;
-                    *a0 -= pp * xr;
-                }
-                for row in h[rows].chunks_exact_mut(n) {
-                    if let [c0, c1, c2] = &mut row[k..k + 3] {
-                        let pp = xr * *c0 + yr * *c1 + zr * *c2;
-                        *c2 -= pp * r;
-                        *c1 -= pp * q;
-                        *c0 -= pp;
-                    }
-                }
-            }
-        }
+        let m = bulge_start(h, l, nn, [x, y, w]);
+        chase(h, l, m, hi, [x, y, w]);
     }
     Ok(sweeps)
+}
+
+/// The first column of `(H − s₁)(H − s₂)` at row `m` (shifts with sum `x + y` and product
+/// `x y − w`), scaled by `h[m+1][m]` so that no division is needed (the reflector and the start
+/// test depend only on the direction of `(p, q, r)`). `z, up, sub, next, below` are
+/// `h[m][m], h[m][m+1], h[m+1][m], h[m+1][m+1], h[m+2][m+1]`.
+#[inline(always)]
+fn first_column([x, y, w]: [f64; 3], [z, up, sub, next, below]: [f64; 5]) -> (f64, f64, f64) {
+    let rr = x - z;
+    let ss = y - z;
+    (rr * ss - w + up * sub, (next - z - rr - ss) * sub, below * sub)
+}
+
+/// 3. The bulge start `m` in `l..=nn − 2`: the lowest row where two consecutive small
+///    subdiagonals make the first column's `q, r` negligible against its `p`. The diagonal and
+///    subdiagonal entries of row `m` are carried to the next `m − 1`.
+#[inline(always)]
+fn bulge_start<R: Rows + ?Sized>(h: &R, l: usize, nn: usize, shift: [f64; 3]) -> usize {
+    let eps = f64::EPSILON;
+    let mut m = nn - 2;
+    // h[m][m], h[m+1][m], h[m+1][m+1], h[m+2][m+1] for the current m.
+    let (mut z, mut sub, mut next, mut below) = (h.at(m, m), h.at(m + 1, m), h.at(m + 1, m + 1), h.at(m + 2, m + 1));
+    while m != l {
+        let (p, q, r) = first_column(shift, [z, h.at(m, m + 1), sub, next, below]);
+        let left = h.at(m, m - 1);
+        let zl = h.at(m - 1, m - 1);
+        let u = left.abs() * (q.abs() + r.abs());
+        let v = p.abs() * (zl.abs() + z.abs() + next.abs());
+        if u <= eps * v {
+            break;
+        }
+        m -= 1;
+        (below, sub, next, z) = (sub, left, z, zl);
+    }
+    m
+}
+
+/// 4. Chase the bulge from row `m` to the bottom `nn = hi − 1` of the window `l..hi` with 3×3
+///    Householder reflectors, after zeroing the stale entries below the subdiagonal that the
+///    chase reads.
+#[inline(never)]
+fn chase<R: Rows + ?Sized>(h: &mut R, l: usize, m: usize, hi: usize, shift: [f64; 3]) {
+    let nn = hi - 1;
+    let (mut p, mut q, mut r) =
+        first_column(shift, [h.at(m, m), h.at(m, m + 1), h.at(m + 1, m), h.at(m + 1, m + 1), h.at(m + 2, m + 1)]);
+    let inv_s = 1.0 / (p.abs() + q.abs() + r.abs());
+    p *= inv_s;
+    q *= inv_s;
+    r *= inv_s;
+    *h.at_mut(m + 2, m) = 0.0;
+    for i in m + 3..hi {
+        *h.at_mut(i, i - 2) = 0.0;
+        *h.at_mut(i, i - 3) = 0.0;
+    }
+    for k in m..nn - 1 {
+        // Rows k, k+1, k+2 over the window's columns k..hi, then columns k, k+1, k+2 over the
+        // window's rows l..=min(nn, k + 3).
+        let [r0, r1, r2] = h.three(k);
+        let Some([q, r, xr, yr, zr]) = reflector(r0, r1, Some(r2), [l, m, k], [p, q, r]) else {
+            continue;
+        };
+        for ((a0, a1), a2) in r0[k..hi].iter_mut().zip(&mut r1[k..hi]).zip(&mut r2[k..hi]) {
+            let pp = *a0 + q * *a1 + r * *a2;
+            *a2 -= pp * zr;
+            *a1 -= pp * yr;
+            *a0 -= pp * xr;
+        }
+        h.each(l..nn.min(k + 3) + 1, |row| {
+            if let [c0, c1, c2] = &mut row[k..k + 3] {
+                let pp = xr * *c0 + yr * *c1 + zr * *c2;
+                *c2 -= pp * r;
+                *c1 -= pp * q;
+                *c0 -= pp;
+            }
+        });
+    }
+    // The last step (k = nn − 1, r = 0): rows nn − 1, nn and columns nn − 1, nn only.
+    let k = nn - 1;
+    let [r0, r1] = h.two(k);
+    let Some([q, _, xr, yr, _]) = reflector(r0, r1, None, [l, m, k], [p, q, r]) else {
+        return;
+    };
+    for (a0, a1) in r0[k..hi].iter_mut().zip(&mut r1[k..hi]) {
+        let pp = *a0 + q * *a1;
+        *a1 -= pp * yr;
+        *a0 -= pp * xr;
+    }
+    h.each(l..hi, |row| {
+        if let [c0, c1] = &mut row[k..k + 2] {
+            let pp = xr * *c0 + yr * *c1;
+            *c1 -= pp * q;
+            *c0 -= pp;
+        }
+    });
+}
+
+/// The reflector of chase step `k` on its rows `k..k+3` (`k..k+2` at the last step, `r = 0`):
+/// from the bulge start's `(p, q, r)` at `k = m`, else from column `k − 1`, whose new entry it
+/// writes. Returns `q/p, r/p` and `(p + s, q, r)/s` with `s = ±‖(p, q, r)‖`; `None` when `s = 0`.
+#[inline(always)]
+fn reflector(
+    r0: &mut [f64],
+    r1: &[f64],
+    r2: Option<&[f64]>,
+    [l, m, k]: [usize; 3],
+    [mut p, mut q, mut r]: [f64; 3],
+) -> Option<[f64; 5]> {
+    let mut scale = 0.0;
+    if k != m {
+        p = r0[k - 1];
+        q = r1[k - 1];
+        r = r2.map_or(0.0, |r2| r2[k - 1]);
+        // Normalise only when p² + q² + r² could over- or underflow: keeps a division off
+        // the bulge chase's critical path.
+        scale = p.abs() + q.abs() + r.abs();
+        if scale != 0.0 && !(SAFE_MIN..=SAFE_MAX).contains(&scale) {
+            let inv = 1.0 / scale;
+            p *= inv;
+            q *= inv;
+            r *= inv;
+        } else {
+            scale = 1.0;
+        }
+    }
+    let s = sign((p * p + q * q + r * r).sqrt(), p);
+    if s == 0.0 {
+        return None;
+    }
+    if k == m {
+        if l != m {
+            r0[k - 1] = -r0[k - 1];
+        }
+    } else {
+        r0[k - 1] = -s * scale;
+    }
+    p += s;
+    let inv_s = 1.0 / s;
+    let inv_p = 1.0 / p;
+    Some([q * inv_p, r * inv_p, p * inv_s, q * inv_s, r * inv_s])
 }

@@ -13,6 +13,12 @@
 //!
 //! Both tests are relative comparisons against `ε` (never `a + b == b`), so the f32 shader twin
 //! behaves the same under compilers that reassociate floating point.
+//!
+//! Layout, for speed only: a compile-time order `N` sees the buffer as rows `[f64; N]` (so most
+//! index checks fold away), any other order as the flat buffer, both behind [`Rows`]; the chase
+//! runs out of line, its first, second-to-last and last steps peeled off the loop. Every entry
+//! sees the same operations in the same order in either layout, so all orders and both layouts
+//! give the same bits as the plain EISPACK loop (and as the shader's sequence of operations).
 
 use super::{sign, EigError};
 
@@ -119,13 +125,7 @@ impl Rows for Flat<'_> {
 
 /// The QR iteration on `h` (order `n`; `wr`, `wi` of length `n`).
 #[inline(always)]
-fn qr<R: Rows + ?Sized>(
-    h: &mut R,
-    n: usize,
-    wr: &mut [f64],
-    wi: &mut [f64],
-    max_sweeps: usize,
-) -> Result<usize, EigError> {
+fn qr<R: Rows + ?Sized>(h: &mut R, n: usize, wr: &mut [f64], wi: &mut [f64], max_sweeps: usize) -> Result<usize, EigError> {
     let eps = f64::EPSILON;
     let mut anorm = 0.0;
     for i in 0..n {
@@ -266,32 +266,19 @@ fn chase<R: Rows + ?Sized>(h: &mut R, l: usize, m: usize, hi: usize, shift: [f64
         *h.at_mut(i, i - 2) = 0.0;
         *h.at_mut(i, i - 3) = 0.0;
     }
-    for k in m..nn - 1 {
-        // Rows k, k+1, k+2 over the window's columns k..hi, then columns k, k+1, k+2 over the
-        // window's rows l..=min(nn, k + 3).
-        let [r0, r1, r2] = h.three(k);
-        let Some([q, r, xr, yr, zr]) = reflector(r0, r1, Some(r2), [l, m, k], [p, q, r]) else {
-            continue;
-        };
-        for ((a0, a1), a2) in r0[k..hi].iter_mut().zip(&mut r1[k..hi]).zip(&mut r2[k..hi]) {
-            let pp = *a0 + q * *a1 + r * *a2;
-            *a2 -= pp * zr;
-            *a1 -= pp * yr;
-            *a0 -= pp * xr;
-        }
-        h.each(l..nn.min(k + 3) + 1, |row| {
-            if let [c0, c1, c2] = &mut row[k..k + 3] {
-                let pp = xr * *c0 + yr * *c1 + zr * *c2;
-                *c2 -= pp * r;
-                *c1 -= pp * q;
-                *c0 -= pp;
-            }
-        });
+    // Step m from the first column; the steps before the last two (rows l..k+4), the one
+    // before the last (rows l..hi), then the last.
+    step3(h, m, l..hi.min(m + 4), hi, Some([p, q, r]), l != m);
+    for k in m + 1..nn - 2 {
+        step3(h, k, l..k + 4, hi, None, false);
+    }
+    if m + 1 < nn - 1 {
+        step3(h, nn - 2, l..hi, hi, None, false);
     }
     // The last step (k = nn − 1, r = 0): rows nn − 1, nn and columns nn − 1, nn only.
     let k = nn - 1;
     let [r0, r1] = h.two(k);
-    let Some([q, _, xr, yr, _]) = reflector(r0, r1, None, [l, m, k], [p, q, r]) else {
+    let Some([q, _, xr, yr, _]) = reflector(r0, r1, None, k, None, false) else {
         return;
     };
     for (a0, a1) in r0[k..hi].iter_mut().zip(&mut r1[k..hi]) {
@@ -309,21 +296,17 @@ fn chase<R: Rows + ?Sized>(h: &mut R, l: usize, m: usize, hi: usize, shift: [f64
 }
 
 /// The reflector of chase step `k` on its rows `k..k+3` (`k..k+2` at the last step, `r = 0`):
-/// from the bulge start's `(p, q, r)` at `k = m`, else from column `k − 1`, whose new entry it
-/// writes. Returns `q/p, r/p` and `(p + s, q, r)/s` with `s = ±‖(p, q, r)‖`; `None` when `s = 0`.
+/// from `start` (the bulge start's `(p, q, r)`) at the first step, whose column-`k − 1` entry is
+/// negated when `flip`, else from column `k − 1`, whose new entry it writes. Returns `q/p, r/p`
+/// and `(p + s, q, r)/s` with `s = ±‖(p, q, r)‖`; `None` when `s = 0`.
 #[inline(always)]
-fn reflector(
-    r0: &mut [f64],
-    r1: &[f64],
-    r2: Option<&[f64]>,
-    [l, m, k]: [usize; 3],
-    [mut p, mut q, mut r]: [f64; 3],
-) -> Option<[f64; 5]> {
+fn reflector(r0: &mut [f64], r1: &[f64], r2: Option<&[f64]>, k: usize, start: Option<[f64; 3]>, flip: bool) -> Option<[f64; 5]> {
     let mut scale = 0.0;
-    if k != m {
-        p = r0[k - 1];
-        q = r1[k - 1];
-        r = r2.map_or(0.0, |r2| r2[k - 1]);
+    let [mut p, mut q, mut r] = match start {
+        Some(pqr) => pqr,
+        None => [r0[k - 1], r1[k - 1], r2.map_or(0.0, |r2| r2[k - 1])],
+    };
+    if start.is_none() {
         // Normalise only when p² + q² + r² could over- or underflow: keeps a division off
         // the bulge chase's critical path.
         scale = p.abs() + q.abs() + r.abs();
@@ -340,15 +323,74 @@ fn reflector(
     if s == 0.0 {
         return None;
     }
-    if k == m {
-        if l != m {
-            r0[k - 1] = -r0[k - 1];
-        }
-    } else {
+    if start.is_none() {
         r0[k - 1] = -s * scale;
+    } else if flip {
+        r0[k - 1] = -r0[k - 1];
     }
     p += s;
     let inv_s = 1.0 / s;
     let inv_p = 1.0 / p;
     Some([q * inv_p, r * inv_p, p * inv_s, q * inv_s, r * inv_s])
+}
+
+/// Chase step `k` (not the last) of the window `l..hi`: the reflector, then rows `k..k+3` over
+/// the window's columns `k..hi` and columns `k..k+3` over its `rows`, `l..=min(hi − 1, k + 3)`.
+#[inline(always)]
+fn step3<R: Rows + ?Sized>(h: &mut R, k: usize, rows: std::ops::Range<usize>, hi: usize, start: Option<[f64; 3]>, flip: bool) {
+    let [r0, r1, r2] = h.three(k);
+    let Some([q, r, xr, yr, zr]) = reflector(r0, r1, Some(r2), k, start, flip) else {
+        return;
+    };
+    for ((a0, a1), a2) in r0[k..hi].iter_mut().zip(&mut r1[k..hi]).zip(&mut r2[k..hi]) {
+        let pp = *a0 + q * *a1 + r * *a2;
+        *a2 -= pp * zr;
+        *a1 -= pp * yr;
+        *a0 -= pp * xr;
+    }
+    h.each(rows, |row| {
+        if let [c0, c1, c2] = &mut row[k..k + 3] {
+            let pp = xr * *c0 + yr * *c1 + zr * *c2;
+            *c2 -= pp * r;
+            *c1 -= pp * q;
+            *c0 -= pp;
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Result, final matrix and eigenvalues of order `n` with the layout of `N`, as bits.
+    fn run<const N: usize>(h: &[f64], n: usize) -> (Result<usize, EigError>, Vec<u64>) {
+        let (mut h, mut wr, mut wi) = (h.to_vec(), vec![0.0; n], vec![0.0; n]);
+        let sweeps = francis_eigenvalues::<N>(&mut h, n, &mut wr, &mut wi, 30 * n);
+        (sweeps, h.iter().chain(&wr).chain(&wi).map(|v| v.to_bits()).collect())
+    }
+
+    #[test]
+    fn compile_time_orders_give_the_flat_layout_s_bits() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for n in [6, 12] {
+            for case in 0..300 {
+                // Random Hessenberg; every third with zero subdiagonals (early deflation), every
+                // third scaled by 1e155 (the normalised reflector); the cyclic shift (exceptional
+                // shifts only).
+                let scale = if case % 3 == 2 { 1e155 } else { 1.0 };
+                let h: Vec<f64> = (0..n * n)
+                    .map(|idx| match (idx / n, idx % n) {
+                        (i, j) if case == 0 => f64::from(u8::from(i == j + 1 || (i == 0 && j == n - 1))),
+                        (i, j) if i > j + 1 || (i == j + 1 && case % 3 == 1 && rng.gen_range(0..4) == 0) => 0.0,
+                        _ => scale * rng.gen_range(-1.0..1.0),
+                    })
+                    .collect();
+                let fixed = if n == 6 { run::<6>(&h, n) } else { run::<12>(&h, n) };
+                assert!(fixed.0.is_ok(), "n = {n}, case {case}: {:?}", fixed.0);
+                assert_eq!(fixed, run::<0>(&h, n), "n = {n}, case {case}");
+            }
+        }
+    }
 }

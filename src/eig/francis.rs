@@ -84,7 +84,11 @@ impl<const N: usize> Rows for [[f64; N]] {
     }
     #[inline(always)]
     fn each(&mut self, rows: std::ops::Range<usize>, mut f: impl FnMut(&mut [f64])) {
-        self[rows].iter_mut().for_each(|row| f(row));
+        let mut rest = &mut self[rows];
+        while let [row, tail @ ..] = rest {
+            f(row);
+            rest = tail;
+        }
     }
 }
 

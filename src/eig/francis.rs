@@ -212,8 +212,8 @@ fn qr<R: Rows + ?Sized>(h: &mut R, n: usize, wr: &mut [f64], wi: &mut [f64], max
         }
         its += 1;
         sweeps += 1;
-        let m = bulge_start(h, l, nn, [x, y, w]);
-        chase(h, l, m, hi, [x, y, w]);
+        let (m, first) = bulge_start(h, l, nn, [x, y, w]);
+        chase(h, l, m, hi, first);
     }
     Ok(sweeps)
 }
@@ -229,38 +229,38 @@ fn first_column([x, y, w]: [f64; 3], [z, up, sub, next, below]: [f64; 5]) -> (f6
     (rr * ss - w + up * sub, (next - z - rr - ss) * sub, below * sub)
 }
 
-/// 3. The bulge start `m` in `l..=nn − 2`: the lowest row where two consecutive small
-///    subdiagonals make the first column's `q, r` negligible against its `p`. The diagonal and
-///    subdiagonal entries of row `m` are carried to the next `m − 1`.
+/// 3. The bulge start `m` in `l..=nn − 2` and the first column there: the lowest row where two
+///    consecutive small subdiagonals make the first column's `q, r` negligible against its `p`.
+///    The diagonal and subdiagonal entries of row `m` are carried to the next `m − 1`.
 #[inline(always)]
-fn bulge_start<R: Rows + ?Sized>(h: &R, l: usize, nn: usize, shift: [f64; 3]) -> usize {
+fn bulge_start<R: Rows + ?Sized>(h: &R, l: usize, nn: usize, shift: [f64; 3]) -> (usize, [f64; 3]) {
     let eps = f64::EPSILON;
     let mut m = nn - 2;
     // h[m][m], h[m+1][m], h[m+1][m+1], h[m+2][m+1] for the current m.
     let (mut z, mut sub, mut next, mut below) = (h.at(m, m), h.at(m + 1, m), h.at(m + 1, m + 1), h.at(m + 2, m + 1));
-    while m != l {
+    loop {
         let (p, q, r) = first_column(shift, [z, h.at(m, m + 1), sub, next, below]);
+        if m == l {
+            return (m, [p, q, r]);
+        }
         let left = h.at(m, m - 1);
         let zl = h.at(m - 1, m - 1);
         let u = left.abs() * (q.abs() + r.abs());
         let v = p.abs() * (zl.abs() + z.abs() + next.abs());
         if u <= eps * v {
-            break;
+            return (m, [p, q, r]);
         }
         m -= 1;
         (below, sub, next, z) = (sub, left, z, zl);
     }
-    m
 }
 
-/// 4. Chase the bulge from row `m` to the bottom `nn = hi − 1` of the window `l..hi` with 3×3
-///    Householder reflectors, after zeroing the stale entries below the subdiagonal that the
-///    chase reads.
+/// 4. Chase the bulge from row `m` (first column `(p, q, r)`) to the bottom `nn = hi − 1` of the
+///    window `l..hi` with 3×3 Householder reflectors, after zeroing the stale entries below the
+///    subdiagonal that the chase reads.
 #[inline(never)]
-fn chase<R: Rows + ?Sized>(h: &mut R, l: usize, m: usize, hi: usize, shift: [f64; 3]) {
+fn chase<R: Rows + ?Sized>(h: &mut R, l: usize, m: usize, hi: usize, [mut p, mut q, mut r]: [f64; 3]) {
     let nn = hi - 1;
-    let (mut p, mut q, mut r) =
-        first_column(shift, [h.at(m, m), h.at(m, m + 1), h.at(m + 1, m), h.at(m + 1, m + 1), h.at(m + 2, m + 1)]);
     let inv_s = 1.0 / (p.abs() + q.abs() + r.abs());
     p *= inv_s;
     q *= inv_s;
@@ -381,9 +381,9 @@ mod tests {
         for n in [6, 12] {
             for case in 0..300 {
                 // Random Hessenberg; every third with zero subdiagonals (early deflation), every
-                // third scaled by 1e155 (the normalised reflector); the cyclic shift (exceptional
+                // third scaled by 1e±152 (the normalised reflector); the cyclic shift (exceptional
                 // shifts only).
-                let scale = if case % 3 == 2 { 1e155 } else { 1.0 };
+                let scale = if case % 3 == 2 { [1e152, 1e-152][case % 2] } else { 1.0 };
                 let h: Vec<f64> = (0..n * n)
                     .map(|idx| match (idx / n, idx % n) {
                         (i, j) if case == 0 => f64::from(u8::from(i == j + 1 || (i == 0 && j == n - 1))),

@@ -19,58 +19,76 @@ const MAX_SCALE_STEPS: usize = 64;
 /// Balances the row-major `n × n` matrix `a` in place by a power-of-two diagonal similarity
 /// `D⁻¹ A D`; with `scale` (length `≥ n`, holding ones on entry) `D`'s diagonal is multiplied
 /// into it, so that an eigenvector `y` of the balanced matrix is `D y` for `A`.
-/// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
+/// `N`: the order if fixed at compile time (at most [`super::hessenberg::MAX_FIXED_ORDER`]),
+/// else 0 and the order is `n_dyn`. A fixed order runs every index with its `i` fixed too, so
+/// that the sums have a constant length and a known skipped term: unrolled, without bounds checks.
 pub(crate) fn balance<const N: usize>(a: &mut [f64], n_dyn: usize, mut scale: Option<&mut [f64]>) {
-    let n = if N == 0 { n_dyn } else { N };
-    // The exact length, so that the compiler can see every index in range.
-    let a = &mut a[..n * n];
-    let sqrdx = RADIX * RADIX;
     for _sweep in 0..MAX_BALANCE_SWEEPS {
         let mut done = true;
-        for i in 0..n {
-            let mut c = 0.0;
-            let mut r = 0.0;
-            for j in 0..n {
-                if j != i {
-                    c += a[j * n + i].abs();
-                    r += a[i * n + j].abs();
-                }
+        if N == 0 {
+            for i in 0..n_dyn {
+                done &= !rescale::<0, 0>(a, n_dyn, i, scale.as_deref_mut());
             }
-            if c == 0.0 || r == 0.0 {
-                continue;
+        } else {
+            const { assert!(N <= super::hessenberg::MAX_FIXED_ORDER) };
+            macro_rules! indices {
+                ($($i:literal)*) => { $( if $i < N { done &= !rescale::<N, $i>(a, N, $i, scale.as_deref_mut()); } )* };
             }
-            let s = c + r;
-            let mut f = 1.0;
-            let g = r / RADIX;
-            let mut steps = 0;
-            while steps < MAX_SCALE_STEPS && c < g {
-                f *= RADIX;
-                c *= sqrdx;
-                steps += 1;
-            }
-            let g = r * RADIX;
-            let mut steps = 0;
-            while steps < MAX_SCALE_STEPS && c > g {
-                f /= RADIX;
-                c /= sqrdx;
-                steps += 1;
-            }
-            if (c + r) / f < IMPROVEMENT * s {
-                done = false;
-                let g = 1.0 / f;
-                for j in 0..n {
-                    a[i * n + j] *= g;
-                }
-                for j in 0..n {
-                    a[j * n + i] *= f;
-                }
-                if let Some(d) = scale.as_deref_mut() {
-                    d[i] *= f;
-                }
-            }
+            indices!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23);
         }
         if done {
             return;
         }
     }
+}
+
+/// One index `i` (`I` when `N` is fixed, else `i_dyn` of the order `n_dyn`): rescales row and
+/// column `i` by a power of two when that reduces their off-diagonal norm enough; whether it did.
+#[inline(always)]
+fn rescale<const N: usize, const I: usize>(a: &mut [f64], n_dyn: usize, i_dyn: usize, scale: Option<&mut [f64]>) -> bool {
+    let (n, i) = if N == 0 { (n_dyn, i_dyn) } else { (N, I) };
+    // The exact length, so that the compiler can see every index in range.
+    let a = &mut a[..n * n];
+    let sqrdx = RADIX * RADIX;
+    let mut c = 0.0;
+    let mut r = 0.0;
+    for j in 0..n {
+        if j != i {
+            c += a[j * n + i].abs();
+            r += a[i * n + j].abs();
+        }
+    }
+    if c == 0.0 || r == 0.0 {
+        return false;
+    }
+    let s = c + r;
+    let mut f = 1.0;
+    let g = r / RADIX;
+    let mut steps = 0;
+    while steps < MAX_SCALE_STEPS && c < g {
+        f *= RADIX;
+        c *= sqrdx;
+        steps += 1;
+    }
+    let g = r * RADIX;
+    let mut steps = 0;
+    while steps < MAX_SCALE_STEPS && c > g {
+        f /= RADIX;
+        c /= sqrdx;
+        steps += 1;
+    }
+    if (c + r) / f >= IMPROVEMENT * s {
+        return false;
+    }
+    let g = 1.0 / f;
+    for j in 0..n {
+        a[i * n + j] *= g;
+    }
+    for j in 0..n {
+        a[j * n + i] *= f;
+    }
+    if let Some(d) = scale {
+        d[i] *= f;
+    }
+    true
 }

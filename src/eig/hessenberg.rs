@@ -15,65 +15,85 @@ use nalgebra::Complex;
 /// row/column products, so that the inner loops run over contiguous row slices.
 /// With `kept` (row-major `n × n`, zero on entry) step `m`'s reflector is stored in row `m`:
 /// `u` in columns `m..n`, `1/h` in column `m − 1` (a skipped step leaves `P = I`: all zero).
-/// `N`: the order if fixed at compile time, else 0 and the order is `n_dyn`.
+/// `N`: the order if fixed at compile time (at most [`MAX_FIXED_ORDER`]), else 0 and the order
+/// is `n_dyn`. A fixed order runs every step with its `m` fixed too, so that each loop has a
+/// constant length: unrolled, without bounds checks.
 pub(crate) fn reduce_to_hessenberg<const N: usize>(a: &mut [f64], n_dyn: usize, u: &mut [f64], f: &mut [f64], mut kept: Option<&mut [f64]>) {
-    let n = if N == 0 { n_dyn } else { N };
-    // The exact lengths, so that the compiler can see indices in range.
-    let (a, u, f) = (&mut a[..n * n], &mut u[..n], &mut f[..n]);
-    for m in 1..n.saturating_sub(1) {
-        let col = m - 1;
-        let mut scale = 0.0;
-        for i in m..n {
-            scale += a[i * n + col].abs();
+    if N == 0 {
+        for m in 1..n_dyn.saturating_sub(1) {
+            step::<0, 0>(a, n_dyn, m, u, f, kept.as_deref_mut());
         }
-        if scale == 0.0 {
-            continue;
+        return;
+    }
+    const { assert!(N <= MAX_FIXED_ORDER) };
+    macro_rules! steps {
+        ($($m:literal)*) => { $( if $m + 1 < N { step::<N, $m>(a, N, $m, u, f, kept.as_deref_mut()); } )* };
+    }
+    steps!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22);
+}
+
+/// The largest order [`reduce_to_hessenberg`] takes fixed at compile time.
+pub(crate) const MAX_FIXED_ORDER: usize = 24;
+
+/// Step `m` (`M` when `N` is fixed, else `m_dyn` of the order `n_dyn`): the reflector `P` of
+/// column `m − 1`, then `A ← P A P`.
+#[inline(always)]
+fn step<const N: usize, const M: usize>(a: &mut [f64], n_dyn: usize, m_dyn: usize, u: &mut [f64], f: &mut [f64], kept: Option<&mut [f64]>) {
+    let (n, m) = if N == 0 { (n_dyn, m_dyn) } else { (N, M) };
+    let col = m - 1;
+    // The exact lengths, so that the compiler can see indices in range; `u[0]`, `f[0]` are row m's.
+    let (a, u, f) = (&mut a[..n * n], &mut u[m..n], &mut f[m..n]);
+    let mut scale = 0.0;
+    for i in m..n {
+        scale += a[i * n + col].abs();
+    }
+    if scale == 0.0 {
+        return;
+    }
+    // u = x / scale (x the column below the diagonal).
+    let inv_scale = 1.0 / scale;
+    let mut h = 0.0;
+    for (i, ui) in (m..n).zip(u.iter_mut()) {
+        let v = a[i * n + col] * inv_scale;
+        *ui = v;
+        h += v * v;
+    }
+    let um = u[0];
+    let g = -sign(h.sqrt(), um);
+    h -= um * g;
+    u[0] = um - g;
+    let inv_h = 1.0 / h;
+    let u = &*u;
+    if let Some(kept) = kept {
+        kept[m * n + m..(m + 1) * n].copy_from_slice(u);
+        kept[m * n + col] = inv_h;
+    }
+    // A ← P A on columns m.. (column m − 1 is set analytically below):
+    // f_j = (Σ_i u_i a_ij) / h, a_ij −= f_j u_i.
+    f.fill(0.0);
+    for (i, &ui) in (m..n).zip(u) {
+        pairwise(f, &a[i * n + m..(i + 1) * n], |fj, aij| *fj += ui * aij);
+    }
+    for fj in f.iter_mut() {
+        *fj *= inv_h;
+    }
+    for (i, &ui) in (m..n).zip(u) {
+        pairwise(&mut a[i * n + m..(i + 1) * n], f, |aij, fj| *aij -= fj * ui);
+    }
+    // A ← A P on all rows: f_i = (Σ_j a_ij u_j) / h, a_ij −= f_i u_j.
+    for i in 0..n {
+        let row = &mut a[i * n + m..(i + 1) * n];
+        let mut fi = 0.0;
+        for (&aij, &uj) in row.iter().zip(u) {
+            fi += aij * uj;
         }
-        // u = x / scale (x the column below the diagonal).
-        let inv_scale = 1.0 / scale;
-        let mut h = 0.0;
-        for i in m..n {
-            let v = a[i * n + col] * inv_scale;
-            u[i] = v;
-            h += v * v;
-        }
-        let um = u[m];
-        let g = -sign(h.sqrt(), um);
-        h -= um * g;
-        u[m] = um - g;
-        let inv_h = 1.0 / h;
-        let (u, f) = (&u[m..n], &mut f[m..n]);
-        if let Some(kept) = kept.as_deref_mut() {
-            kept[m * n + m..(m + 1) * n].copy_from_slice(u);
-            kept[m * n + col] = inv_h;
-        }
-        // A ← P A on columns m.. (column m − 1 is set analytically below):
-        // f_j = (Σ_i u_i a_ij) / h, a_ij −= f_j u_i.
-        f.fill(0.0);
-        for (i, &ui) in (m..n).zip(u) {
-            pairwise(f, &a[i * n + m..(i + 1) * n], |fj, aij| *fj += ui * aij);
-        }
-        for fj in f.iter_mut() {
-            *fj *= inv_h;
-        }
-        for (i, &ui) in (m..n).zip(u) {
-            pairwise(&mut a[i * n + m..(i + 1) * n], f, |aij, fj| *aij -= fj * ui);
-        }
-        // A ← A P on all rows: f_i = (Σ_j a_ij u_j) / h, a_ij −= f_i u_j.
-        for i in 0..n {
-            let row = &mut a[i * n + m..(i + 1) * n];
-            let mut fi = 0.0;
-            for (&aij, &uj) in row.iter().zip(u) {
-                fi += aij * uj;
-            }
-            fi *= inv_h;
-            pairwise(row, u, |aij, uj| *aij -= fi * uj);
-        }
-        // P x = (scale·g) e_m.
-        a[m * n + col] = scale * g;
-        for i in m + 1..n {
-            a[i * n + col] = 0.0;
-        }
+        fi *= inv_h;
+        pairwise(row, u, |aij, uj| *aij -= fi * uj);
+    }
+    // P x = (scale·g) e_m.
+    a[m * n + col] = scale * g;
+    for i in m + 1..n {
+        a[i * n + col] = 0.0;
     }
 }
 

@@ -85,10 +85,19 @@ pub(crate) fn sign(a: f64, b: f64) -> f64 {
 }
 
 /// Whether every entry is finite: `0 · v` is `±0` for a finite `v` and NaN for `±∞` or NaN, and
-/// a sum of zeros stays zero while a NaN term makes it NaN — one branch-free pass instead of a
-/// test and an early exit per entry.
+/// a sum of zeros stays zero while a NaN term makes it NaN — in whatever order it is summed, so
+/// one branch-free pass with four independent partial sums (SIMD lanes) instead of a test and an
+/// early exit per entry.
 fn all_finite(a: &[f64]) -> bool {
-    a.iter().fold(0.0, |sum, v| sum + 0.0 * v) == 0.0
+    let mut sums = [0.0; 4];
+    let chunks = a.chunks_exact(4);
+    let rest = chunks.remainder().iter().fold(0.0, |sum, v| sum + 0.0 * v);
+    for chunk in chunks {
+        for (sum, v) in sums.iter_mut().zip(chunk) {
+            *sum += 0.0 * v;
+        }
+    }
+    sums.iter().sum::<f64>() + rest == 0.0
 }
 
 /// Eigenvalues of the row-major `n × n` matrix in `a` (destroyed: it holds the quasi-triangular
@@ -131,15 +140,18 @@ pub fn eigenvalues_in_place_with_cap(
     match n {
         6 => kernel::<6>(a, n, out_re, out_im, max_sweeps, None),
         12 => kernel::<12>(a, n, out_re, out_im, max_sweeps, None),
+        24 => kernel::<24>(a, n, out_re, out_im, max_sweeps, None),
         _ => kernel::<0>(a, n, out_re, out_im, max_sweeps, None),
     }
 }
 
 /// The three stages. `N` is the order when it is fixed at compile time — the sizes the screen
-/// uses most, 6 (3-mode SQU) and 12 (3-mode lag-state) — and 0 for any order `n`: a constant
-/// order lets the compiler fold the index arithmetic (≈ 20 % fewer instructions). With `keep`,
-/// the balancing scales, the reflectors of `Q` and the Hessenberg form are kept for eigenvectors
-/// (the same operations on `a`, so the same eigenvalues to the bit).
+/// uses most, 6 (3-mode SQU) and 12 (3-mode lag-state), and 24 (the sweep's 6-mode check of a
+/// 3-mode lag-state row) — and 0 for any order `n`: a constant order lets the compiler fold the
+/// index arithmetic and unroll the loops (balancing and reduction in ≈ 40 % of the
+/// instructions). With `keep`, the balancing scales, the reflectors of `Q` and the Hessenberg
+/// form are kept for eigenvectors (the same operations on `a`, so the same eigenvalues to the
+/// bit).
 #[inline(always)]
 fn kernel<const N: usize>(
     a: &mut [f64],
@@ -201,9 +213,15 @@ impl RealEigenWorkspace {
         if !all_finite(a.as_slice()) {
             return Err(EigError::NonFinite);
         }
-        // nalgebra is column-major: read the row-major buffer straight from it.
-        self.buf.clear();
-        self.buf.extend((0..n * n).map(|k| a[(k / n, k % n)]));
+        // nalgebra is column-major: the row-major buffer is its transpose.
+        self.buf.resize(n * n, 0.0);
+        if n > 0 {
+            for (j, column) in a.as_slice().chunks_exact(n).enumerate() {
+                for (row, &v) in self.buf.chunks_exact_mut(n).zip(column) {
+                    row[j] = v;
+                }
+            }
+        }
         self.re.resize(n, 0.0);
         self.im.resize(n, 0.0);
         let (buf, re, im) = (&mut self.buf[..], &mut self.re[..], &mut self.im[..]);
@@ -212,6 +230,7 @@ impl RealEigenWorkspace {
         match n {
             6 => kernel::<6>(buf, n, re, im, cap, Some(keep)),
             12 => kernel::<12>(buf, n, re, im, cap, Some(keep)),
+        24 => kernel::<24>(buf, n, re, im, cap, Some(keep)),
             _ => kernel::<0>(buf, n, re, im, cap, Some(keep)),
         }?;
         self.vectors.filled();

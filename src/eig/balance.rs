@@ -80,6 +80,19 @@ fn rescale<const N: usize, const I: usize>(a: &mut [f64], n_dyn: usize, i_dyn: u
     if (c + r) / f >= IMPROVEMENT * s {
         return false;
     }
+    scale_index::<N, I>(a, n, i, f);
+    if let Some(d) = scale {
+        d[i] *= f;
+    }
+    true
+}
+
+/// Row `i` of `a` times `1/f`, column `i` times `f`. Not inlined: the sums before it then keep
+/// no matrix entries alive for it (fewer register spills in the unrolled sums).
+#[inline(never)]
+fn scale_index<const N: usize, const I: usize>(a: &mut [f64], n_dyn: usize, i_dyn: usize, f: f64) {
+    let (n, i) = if N == 0 { (n_dyn, i_dyn) } else { (N, I) };
+    let a = &mut a[..n * n];
     let g = 1.0 / f;
     for j in 0..n {
         a[i * n + j] *= g;
@@ -87,8 +100,4 @@ fn rescale<const N: usize, const I: usize>(a: &mut [f64], n_dyn: usize, i_dyn: u
     for j in 0..n {
         a[j * n + i] *= f;
     }
-    if let Some(d) = scale {
-        d[i] *= f;
-    }
-    true
 }

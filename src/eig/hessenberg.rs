@@ -77,24 +77,32 @@ fn step<const N: usize, const M: usize>(a: &mut [f64], n_dyn: usize, m_dyn: usiz
     for fj in f.iter_mut() {
         *fj *= inv_h;
     }
-    for (i, &ui) in (m..n).zip(u) {
-        pairwise(&mut a[i * n + m..(i + 1) * n], f, |aij, fj| *aij -= fj * ui);
+    // A ← A P on all rows: f_i = (Σ_j a_ij u_j) / h, a_ij −= f_i u_j — for rows m.. straight
+    // after their P A update (each row's A P update reads only that row).
+    for i in 0..m {
+        reflect_row(&mut a[i * n + m..(i + 1) * n], u, inv_h);
     }
-    // A ← A P on all rows: f_i = (Σ_j a_ij u_j) / h, a_ij −= f_i u_j.
-    for i in 0..n {
+    for (i, &ui) in (m..n).zip(u) {
         let row = &mut a[i * n + m..(i + 1) * n];
-        let mut fi = 0.0;
-        for (&aij, &uj) in row.iter().zip(u) {
-            fi += aij * uj;
-        }
-        fi *= inv_h;
-        pairwise(row, u, |aij, uj| *aij -= fi * uj);
+        pairwise(row, f, |aij, fj| *aij -= fj * ui);
+        reflect_row(row, u, inv_h);
     }
     // P x = (scale·g) e_m.
     a[m * n + col] = scale * g;
     for i in m + 1..n {
         a[i * n + col] = 0.0;
     }
+}
+
+/// `row ← row P` on the row's columns `m..`: `f = (Σ_j row_j u_j) / h`, `row_j −= f u_j`.
+#[inline(always)]
+fn reflect_row(row: &mut [f64], u: &[f64], inv_h: f64) {
+    let mut f = 0.0;
+    for (&aj, &uj) in row.iter().zip(u) {
+        f += aj * uj;
+    }
+    f *= inv_h;
+    pairwise(row, u, |aj, uj| *aj -= f * uj);
 }
 
 /// `op(y_j, x_j)` for every `j` (over the shorter of the two), two `j` per step so that the

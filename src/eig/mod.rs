@@ -257,3 +257,37 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, EigError> {
     eigenvalues_in_place(&mut buf, n, &mut re, &mut im)?;
     Ok(re.into_iter().zip(im).map(|(r, i)| Complex::new(r, i)).collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The kernel at order `N` fixed and at order 0 (every loop bound at run time), with the
+    /// reduction kept: eigenvalues, the quasi-triangular remains, balancing scales, reflectors
+    /// and `H`, as bit patterns.
+    fn run<const N: usize>(a: &[f64], n: usize) -> Vec<u64> {
+        let (mut a, mut re, mut im, mut keep) = (a.to_vec(), vec![0.0; n], vec![0.0; n], Reduction::new(n));
+        kernel::<N>(&mut a, n, &mut re, &mut im, max_sweeps(n), Some(&mut keep)).unwrap();
+        [a, re, im, keep.scale, keep.reflectors, keep.h].concat().iter().map(|v| v.to_bits()).collect()
+    }
+
+    /// The fixed orders unroll every step at compile time; the same operations in the same order
+    /// as the run-time order must give the same bits — on badly scaled matrices (balancing
+    /// rescales) with zero columns below the diagonal (skipped reflectors).
+    #[test]
+    fn fixed_orders_give_the_run_time_order_s_bits() {
+        let mut rng = ChaCha8Rng::seed_from_u64(10);
+        for trial in 0..20 {
+            for (n, fixed) in [(6, run::<6> as fn(&[f64], usize) -> Vec<u64>), (12, run::<12>), (24, run::<24>)] {
+                let d: Vec<f64> = (0..n).map(|_| 10f64.powf(rng.gen_range(-4.0..4.0))).collect();
+                let mut a: Vec<f64> = (0..n * n).map(|k| rng.gen_range(-1.0..1.0) * d[k / n] / d[k % n]).collect();
+                if trial % 4 == 1 {
+                    (1..n).for_each(|i| a[i * n] = 0.0);
+                }
+                assert_eq!(fixed(&a, n), run::<0>(&a, n), "order {n}, trial {trial}");
+            }
+        }
+    }
+}

@@ -27,37 +27,26 @@ impl Band {
         }
     }
 
+    /// `y = A x` ([`Band::mul_rows`] with one column).
     pub(super) fn mul(&self, x: &[f64], y: &mut [f64]) {
-        let n = self.band.len();
-        y.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..n {
-            y[i] += self.band[i][0] * x[i];
-            for d in 1..HALF_BAND.min(i) + 1 {
-                let a = self.band[i][d];
-                y[i] += a * x[i - d];
-                y[i - d] += a * x[i];
-            }
-        }
+        self.mul_rows_fixed::<1>(x, y, 1);
     }
 
     /// In-place banded Cholesky `A = LLᵀ`; fails when `A` is not positive definite.
     pub(super) fn cholesky(mut self) -> Result<Band, ModeError> {
-        let n = self.band.len();
-        for i in 0..n {
-            for d in (0..HALF_BAND.min(i) + 1).rev() {
-                let j = i - d;
-                let mut sum = self.band[i][d];
-                for k in j.saturating_sub(HALF_BAND).max(i.saturating_sub(HALF_BAND))..j {
-                    sum -= self.band[i][i - k] * self.band[j][j - k];
-                }
-                if d == 0 {
-                    if !(sum > 0.0) {
-                        return Err(ModeError::Singular);
-                    }
-                    self.band[i][0] = sum.sqrt();
-                } else {
-                    self.band[i][d] = sum / self.band[j][0];
-                }
+        for i in 0..self.band.len() {
+            let (above, rest) = self.band.split_at_mut(i);
+            let above = &*above;
+            let row = &mut rest[0];
+            let positive = match i {
+                0 => cholesky_row::<0>(row, &[]),
+                1 => cholesky_row::<1>(row, above.try_into().expect("one row above")),
+                2 => cholesky_row::<2>(row, above.try_into().expect("two rows above")),
+                3 => cholesky_row::<3>(row, above.try_into().expect("three rows above")),
+                _ => cholesky_row::<HALF_BAND>(row, above[i - HALF_BAND..].try_into().expect("a full band above")),
+            };
+            if !positive {
+                return Err(ModeError::Singular);
             }
         }
         Ok(self)
@@ -68,14 +57,15 @@ impl Band {
     /// row by row, the columns are adjacent, so they run in SIMD lanes.
     pub(super) fn mul_rows(&self, x: &[f64], y: &mut [f64], b: usize) {
         match b {
+            1 => self.mul_rows_fixed::<1>(x, y, b),
             5 => self.mul_rows_fixed::<5>(x, y, b),
             9 => self.mul_rows_fixed::<9>(x, y, b),
             _ => self.mul_rows_fixed::<0>(x, y, b),
         }
     }
 
-    /// [`Band::mul_rows`] with the block width `B` fixed at compile time (the 3- and 6-mode
-    /// blocks), or `B = 0` and the width `b_dyn`.
+    /// [`Band::mul_rows`] with the block width `B` fixed at compile time (single vectors, the
+    /// 3- and 6-mode blocks), or `B = 0` and the width `b_dyn`.
     #[inline(always)]
     fn mul_rows_fixed<const B: usize>(&self, x: &[f64], y: &mut [f64], b_dyn: usize) {
         let b = if B == 0 { b_dyn } else { B };
@@ -140,10 +130,32 @@ impl Band {
     }
 }
 
+/// Row `i` of the banded Cholesky factor in place, from the `W` factor rows above it (`W` =
+/// `min(i, HALF_BAND)`, a compile-time constant so the loops unroll): for `d = W … 0`
+/// (`j = i − d`), `s = A_ij − Σ_k L_ik L_jk` over `k` ascending, then `L_ij = s / L_jj`, or
+/// `L_ii = √s` (`false` when `s` is not positive).
+#[inline(always)]
+fn cholesky_row<const W: usize>(row: &mut [f64; HALF_BAND + 1], above: &[[f64; HALF_BAND + 1]; W]) -> bool {
+    for d in (1..W + 1).rev() {
+        let lj = &above[W - d];
+        let mut sum = row[d];
+        for e in (d + 1..W + 1).rev() {
+            sum -= row[e] * lj[e - d];
+        }
+        row[d] = sum / lj[0];
+    }
+    let mut sum = row[0];
+    for e in (1..W + 1).rev() {
+        sum -= row[e] * row[e];
+    }
+    row[0] = sum.sqrt();
+    sum > 0.0
+}
+
 /// `f(width)` for a row's count of band neighbours, with the full band as a compile-time
 /// constant (the interior rows), so that the loops over it unroll.
 #[inline(always)]
-pub(super) fn with_width<T>(width: usize, mut f: impl FnMut(usize) -> T) -> T {
+fn with_width<T>(width: usize, mut f: impl FnMut(usize) -> T) -> T {
     if width == HALF_BAND {
         f(HALF_BAND)
     } else {

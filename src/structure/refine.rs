@@ -11,7 +11,7 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, with_width, Band, HALF_BAND};
+use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -166,35 +166,38 @@ impl Ldlt {
     /// The factors, or `None` when a pivot vanishes or is not finite.
     fn factor(k: &Band, m: &Band, sigma: f64) -> Option<Ldlt> {
         let size = k.band.len();
-        let mut f = Ldlt { l: Vec::with_capacity(size), pivots: Vec::with_capacity(size), negative: 0 };
+        let mut f = Ldlt { l: vec![[0.0; HALF_BAND + 1]; size], pivots: vec![0.0; size], negative: 0 };
         for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
-            let width = HALF_BAND.min(i);
-            let (above, pivots) = (&f.l[i - width..], &f.pivots[i - width..]);
-            let (row, d) = with_width(width, |width| Ldlt::row(above, pivots, width, kr, mr, sigma));
-            f.l.push(row);
+            let (l, pivots) = (&f.l[..i], &f.pivots[..i]);
+            let (row, d) = match i {
+                0 => Ldlt::row::<0>(&[], &[], kr, mr, sigma),
+                1 => Ldlt::row::<1>(l.try_into().ok()?, pivots.try_into().ok()?, kr, mr, sigma),
+                2 => Ldlt::row::<2>(l.try_into().ok()?, pivots.try_into().ok()?, kr, mr, sigma),
+                3 => Ldlt::row::<3>(l.try_into().ok()?, pivots.try_into().ok()?, kr, mr, sigma),
+                _ => Ldlt::row::<HALF_BAND>(l[i - HALF_BAND..].try_into().ok()?, pivots[i - HALF_BAND..].try_into().ok()?, kr, mr, sigma),
+            };
             if d == 0.0 || !d.is_finite() {
                 return None;
             }
             f.negative += usize::from(d < 0.0);
-            f.pivots.push(d);
+            (f.l[i], f.pivots[i]) = (row, d);
         }
         Some(f)
     }
 
-    /// Row `i` of `L` (its `width` entries left of the diagonal) and its pivot, from the rows
-    /// `i − width … i − 1` above (`above`, `pivots`): `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for
-    /// `j = i − width … i − 1` (each sum in ascending `q`), `L_ij = t_j / D_j`,
-    /// `D_i = A_ii − Σ_j t_j L_ij`.
+    /// Row `i` of `L` (its `W` entries left of the diagonal, `W = min(i, HALF_BAND)` fixed at
+    /// compile time so the loops unroll) and its pivot, from the rows `i − W … i − 1` above
+    /// (`above`, `pivots`): `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for `j = i − W … i − 1` (each
+    /// sum in ascending `q`), `L_ij = t_j / D_j`, `D_i = A_ii − Σ_j t_j L_ij`.
     #[inline(always)]
-    fn row(above: &[[f64; HALF_BAND + 1]], pivots: &[f64], width: usize, kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
-        let (above, pivots) = (&above[..width], &pivots[..width]);
+    fn row<const W: usize>(above: &[[f64; HALF_BAND + 1]; W], pivots: &[f64; W], kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
         // `scaled[e] = L[i][i−e] D_{i−e}` of this row; `row` its `L` entries.
         let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
         let mut d = kr[0] - sigma * mr[0];
-        for dj in (1..width + 1).rev() {
-            let (lj, pivot) = (&above[width - dj], pivots[width - dj]);
+        for dj in (1..W + 1).rev() {
+            let (lj, pivot) = (&above[W - dj], pivots[W - dj]);
             let mut t = kr[dj] - sigma * mr[dj];
-            for dq in (dj + 1..width + 1).rev() {
+            for dq in (dj + 1..W + 1).rev() {
                 t -= scaled[dq] * lj[dq - dj];
             }
             scaled[dj] = t;

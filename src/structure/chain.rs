@@ -171,26 +171,48 @@ impl BarChain {
     /// and their virtual work on each angle: `(Mχ)_{φ_k} = l_k (F_k/2 + Σ_{i>k} F_i + Σ_{j≥k} F_P)`,
     /// `(Mχ)_{θ_k} = −x_k F_k + μ_k l_k θ_k` plus the bodies at joint `k`.
     pub(crate) fn mass_times(&self, shape: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; 2 * self.len()];
+        self.mass_times_into(shape, &mut out);
+        out
+    }
+
+    /// [`BarChain::mass_times`] into `out` (every entry written), allocating only for joint
+    /// bodies: the midpoint deflections `ζ` wait in `out`'s bending half, each read before its
+    /// entry is written.
+    pub(crate) fn mass_times_into(&self, shape: &[f64], out: &mut [f64]) {
         let n = self.len();
         let (phi, theta) = shape.split_at(n);
-        let (zeta, joint) = (self.midpoint_deflection(phi), self.joint_deflection(phi));
-        let mut out = vec![0.0; 2 * n];
-        let mut body_force = vec![0.0; n];
-        for p in &self.bodies {
-            let f = p.mass * (joint[p.joint] - p.x * theta[p.joint]);
-            body_force[p.joint] += f;
-            out[n + p.joint] += -p.x * f + p.inertia * theta[p.joint];
+        let (zeta, rotations) = out.split_at_mut(n);
+        let mut joint = 0.0;
+        for ((s, phi), z) in self.segments.iter().zip(phi).zip(zeta.iter_mut()) {
+            *z = joint + 0.5 * s.length * phi;
+            joint += s.length * phi;
         }
+        rotations.iter_mut().for_each(|v| *v = 0.0);
+        // Each body's force `F_P` at its joint (`w_j = Σ_{i≤j} l_i φ_i`, summed in the same order).
+        let body_forces: Vec<(usize, f64)> = self
+            .bodies
+            .iter()
+            .map(|p| {
+                let w: f64 = self.segments[..=p.joint].iter().zip(phi).fold(0.0, |w, (s, phi)| w + s.length * phi);
+                let f = p.mass * (w - p.x * theta[p.joint]);
+                rotations[p.joint] += -p.x * f + p.inertia * theta[p.joint];
+                (p.joint, f)
+            })
+            .collect();
         let mut outboard = 0.0;
         for k in (0..n).rev() {
             let s = &self.segments[k];
             let f = s.mass * s.length * (zeta[k] - s.x_cg * theta[k]);
-            outboard += body_force[k];
-            out[k] = s.length * (0.5 * f + outboard);
+            // The bodies' forces at joint k, summed in body order from +0.0 (a joint without
+            // bodies adds +0.0, which leaves the running sum as it is).
+            if body_forces.iter().any(|&(j, _)| j == k) {
+                outboard += body_forces.iter().filter(|&&(j, _)| j == k).fold(0.0, |a, &(_, f)| a + f);
+            }
+            zeta[k] = s.length * (0.5 * f + outboard);
             outboard += f;
-            out[n + k] += -s.x_cg * f + s.inertia * s.length * theta[k];
+            rotations[k] += -s.x_cg * f + s.inertia * s.length * theta[k];
         }
-        out
     }
 
     /// `K χ` of a shape `χ = (φ, θ)` in bar-angle coordinates, `K = D₁ᵀ S D₁` (§S2): each

@@ -11,7 +11,7 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, Band, HALF_BAND};
+use super::banded::{dot, from_joint_into, joint_transpose_into, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
@@ -46,11 +46,11 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
     let sign = dot(&step, &x).signum();
     x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
     let mut previous = f64::INFINITY;
-    // The shape, then the step's; the residual.
-    let (mut shape, mut residual) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+    // The shape, then the step's; its inertial forces; the residual.
+    let (mut shape, mut mass, mut residual) = (vec![0.0; x.len()], vec![0.0; x.len()], vec![0.0; x.len()]);
     for _ in 0..STEPS {
         from_joint_into(chain, &x, &mut shape);
-        let mass = chain.mass_times(&shape);
+        chain.mass_times_into(&shape, &mut mass);
         let norm = dot(&shape, &mass);
         let (bending, torsion) = chain.strain_energies(&shape);
         let omega_sq = 2.0 * (bending + torsion) / norm;
@@ -70,8 +70,9 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
         let scale = 1.0 / norm.sqrt();
         x.iter_mut().zip(&step).for_each(|(v, d)| *v = (*v - d) * scale);
         if change <= TOLERANCE || (change <= FLOOR && change >= 0.5 * previous) {
-            let shape = from_joint(chain, &x);
-            let norm = dot(&shape, &chain.mass_times(&shape));
+            from_joint_into(chain, &x, &mut shape);
+            chain.mass_times_into(&shape, &mut mass);
+            let norm = dot(&shape, &mass);
             let (bending, torsion) = chain.strain_energies(&shape);
             return Ok((2.0 * (bending + torsion) / norm, shape.iter().map(|v| v / norm.sqrt()).collect()));
         }
@@ -166,7 +167,7 @@ impl Ldlt {
     /// The factors, or `None` when a pivot vanishes or is not finite.
     fn factor(k: &Band, m: &Band, sigma: f64) -> Option<Ldlt> {
         let size = k.band.len();
-        let mut f = Ldlt { l: vec![[0.0; HALF_BAND + 1]; size], pivots: vec![0.0; size], negative: 0 };
+        let mut f = Ldlt { l: Vec::with_capacity(size), pivots: Vec::with_capacity(size), negative: 0 };
         for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
             let (l, pivots) = (&f.l[..i], &f.pivots[..i]);
             let (row, d) = match i {
@@ -180,7 +181,8 @@ impl Ldlt {
                 return None;
             }
             f.negative += usize::from(d < 0.0);
-            (f.l[i], f.pivots[i]) = (row, d);
+            f.l.push(row);
+            f.pivots.push(d);
         }
         Some(f)
     }

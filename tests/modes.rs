@@ -464,7 +464,7 @@ fn banded_against_dense(case: &Case, count: usize) -> (f64, f64) {
 fn assert_banded_equals_dense(label: &str, case: &Case, count: usize) {
     let (frequency, shape) = banded_against_dense(case, count);
     println!("{label}, {count} modes: frequency {frequency:.1e}, shape {shape:.1e}");
-    // The refinement stops at a 1e-10 step and the dense solver is exact to rounding: 1e-10 in
+    // The refinement stops at a 1e-10 step (or a 1e-14 error bound) and the dense solver is exact to rounding: 1e-10 in
     // frequency (which converges as the square of the shape) and 1e-8 in shape are the issue's.
     assert!(frequency <= 1e-10, "{label}: frequencies differ by {frequency:e}");
     assert!(shape <= 1e-8, "{label}: shapes differ by {shape:e}");
@@ -503,6 +503,34 @@ fn banded_modes_equal_the_dense_ones_on_random_designs() {
             case.validate().unwrap();
             assert_banded_equals_dense(&format!("{file} design {design}"), &case, 3 + design % 4);
         }
+    }
+}
+
+#[test]
+fn modes_refined_from_the_first_subspace_iteration_are_the_dense_ones_to_rounding() {
+    // goland_doe's designs take the solver's shortest path: the Ritz pairs of the first subspace
+    // iteration (one Cholesky QR pass) go straight to the refinement, whose steps stop on the
+    // estimated error bound 1e-14 before the change itself is below 1e-10. Were the bound's
+    // ratio estimate wrong, the shapes would stop short of the dense ones by far more than the
+    // rounding asserted here (a step's change is 1e-6 … 1e-10 on these designs).
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for design in 0..16 {
+        let mut case = load("goland.toml");
+        for (fields, range) in [(&["structure.EI"][..], 0.7..1.3), (&["structure.GJ"], 0.7..1.3), (&["structure.mass", "structure.inertia"], 0.8..1.2)] {
+            let scale = rng.gen_range(range);
+            for field in fields {
+                let v = case.get(field).unwrap();
+                case.set(field, v * scale).unwrap();
+            }
+        }
+        case.set("structure.x_cg", rng.gen_range(0.38..0.48)).unwrap();
+        case.set("structure.x_ea", rng.gen_range(0.28..0.36)).unwrap();
+        case.set("wing.sweep_deg", rng.gen_range(0.0..30.0)).unwrap();
+        case.validate().unwrap();
+        let (frequency, shape) = banded_against_dense(&case, 3);
+        println!("goland_doe-like design {design}: frequency {frequency:.1e}, shape {shape:.1e}");
+        assert!(frequency <= 1e-13 && shape <= 1e-11, "design {design}: frequency {frequency:e}, shape {shape:e}");
     }
 }
 

@@ -23,6 +23,11 @@ use std::f64::consts::TAU;
 const STEPS: usize = 60;
 /// Largest change `‖δ‖∞ / ‖x‖∞` of the last step: the error left is that times the ratio.
 const TOLERANCE: f64 = 1e-10;
+/// Error bound at which the iteration stops before [`TOLERANCE`] is met: the error left
+/// after a step is its change times the ratio `|ω² − σ| / |ω_j² − σ|`, estimated with half the
+/// distance from `σ` to the nearest other Ritz value (an upper bound of the eigenvalue above, a
+/// close one of the eigenvalue below).
+const ERROR_BOUND: f64 = 1e-14;
 /// Below this change, a step no smaller than half the one before has reached the rounding
 /// floor of the joint variables (≈ 1e-10 at n = 20 000) and ends the iteration too.
 const FLOOR: f64 = 1e-8;
@@ -37,8 +42,8 @@ const ORTHONORMALITY_TOLERANCE: f64 = 1e-8;
 /// joint-variable vector `x`: `ω²` (the Rayleigh quotient, from the strain energy) and the
 /// mass-normalised shape `χ = (φ, θ)`, with the sign of the start. The first step is the plain
 /// `x ← (K − σM)⁻¹ M x`; the later ones, the same iteration in correction form (its Rayleigh
-/// quotient now differs from `σ`).
-fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64) -> Result<(f64, Vec<f64>), ModeError> {
+/// quotient now differs from `σ`). `gap` is the distance from `σ` to the nearest other Ritz value.
+fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64, gap: f64) -> Result<(f64, Vec<f64>), ModeError> {
     let factors = Ldlt::factor(k, m, sigma).ok_or(ModeError::Singular)?;
     let mut step = vec![0.0; x.len()];
     m.mul(&x, &mut step);
@@ -69,7 +74,8 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
         }
         let scale = 1.0 / norm.sqrt();
         x.iter_mut().zip(&step).for_each(|(v, d)| *v = (*v - d) * scale);
-        if change <= TOLERANCE || (change <= FLOOR && change >= 0.5 * previous) {
+        let ratio = (omega_sq - sigma).abs() / (0.5 * gap);
+        if change <= TOLERANCE || change * ratio <= ERROR_BOUND || (change <= FLOOR && change >= 0.5 * previous) {
             from_joint_into(chain, &x, &mut shape);
             chain.mass_times_into(&shape, &mut mass);
             let norm = dot(&shape, &mass);
@@ -86,7 +92,10 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
 /// χ = (φ, θ))`, refined and certified ([`certify`], cut below the next Ritz value).
 pub(super) fn refine(chain: &BarChain, k: &Band, m: &Band, ritz_vectors: &DMatrix<f64>, ritz: &[f64], count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
     let mut modes = (0..count)
-        .map(|c| inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c]))
+        .map(|c| {
+            let gap = ritz.iter().enumerate().filter(|&(j, _)| j != c).fold(f64::INFINITY, |g, (_, r)| g.min((r - ritz[c]).abs()));
+            inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c], gap)
+        })
         .collect::<Result<Vec<_>, ModeError>>()?;
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let values: Vec<f64> = modes.iter().map(|m| m.0).collect();

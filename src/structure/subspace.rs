@@ -12,9 +12,15 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 /// Subspace-iteration cap.
 const MAX_ITERATIONS: usize = 500;
 /// Relative change of the Ritz values (the retained modes' and the next) below which the
-/// Ritz pairs go to [`refine`]: on the shipped wings after two iterations. A refinement that
-/// fails (a Ritz pair went to another mode, or one is missing) waits for a 1000× smaller change.
+/// Ritz pairs go to [`refine`] after a refinement from the first iteration's failed (the first
+/// iteration's go at once: from the uniform wing's shapes they are within ≈ 1e-4 in `ω²` on the
+/// shipped wings, and the certificate decides). A refinement that fails later (a Ritz pair went
+/// to another mode, or one is missing) waits for a 1000× smaller change.
 const REFINE_FROM: f64 = 1e-1;
+/// Smallest pivot of the scaled Gram factor (`L_ii² / G_ii`, ≈ 1 / its condition) for which one
+/// Cholesky QR pass is enough: it leaves the columns `M`-orthonormal to ≈ ε / that, 1e-10,
+/// which moves the Ritz values (shifts and starts for [`refine`]) by as little.
+const ONE_PASS: f64 = 1e-6;
 /// Relative change of the Ritz values at which the subspace has converged: a refinement that
 /// fails then (or a second time) hands over to [`lowest_modes_exactly`].
 const TOLERANCE: f64 = 1e-12;
@@ -50,27 +56,33 @@ fn from_rows(rows: &[f64], x: &mut DMatrix<f64>) {
     }
 }
 
-/// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR applied twice
-/// (`G = XᵀMX = LLᵀ`, `X ← X L⁻ᵀ`), falling back to classical Gram–Schmidt with
-/// re-orthogonalisation when `G` is numerically singular (the first step, where `K⁻¹`
-/// amplifies every column towards the lowest mode).
+/// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR (`G = XᵀMX = LLᵀ`,
+/// `X ← X L⁻ᵀ`), a second pass where the first `G` was poorly conditioned ([`ONE_PASS`]),
+/// falling back to classical Gram–Schmidt with re-orthogonalisation when `G` is numerically
+/// singular (where `K⁻¹` amplifies every column towards the lowest mode).
 fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band, work: &mut Workspace) {
     for _pass in 0..2 {
         work.times(m, x);
         from_rows(&work.image, &mut work.product);
         let gram = x.tr_mul(&work.product);
         let gram = (&gram + gram.transpose()) * 0.5;
-        let factor = gram.cholesky().map(|c| c.l());
+        let factor = gram.clone().cholesky().map(|c| c.l());
         let well_conditioned = factor.as_ref().is_some_and(|l| {
             let d = l.diagonal();
             d.min() > 1e-6 * d.max()
         });
         match factor.filter(|_| well_conditioned) {
-            Some(l) => match l.try_inverse() {
-                // X ← X L⁻ᵀ with the small inverse formed once (a block × block matrix).
-                Some(linv) => *x = &*x * linv.transpose(),
-                None => return gram_schmidt(x, m),
-            },
+            Some(l) => {
+                let one_pass = (0..l.nrows()).all(|i| l[(i, i)] * l[(i, i)] >= ONE_PASS * gram[(i, i)]);
+                match l.try_inverse() {
+                    // X ← X L⁻ᵀ with the small inverse formed once (a block × block matrix).
+                    Some(linv) => *x = &*x * linv.transpose(),
+                    None => return gram_schmidt(x, m),
+                }
+                if one_pass {
+                    return;
+                }
+            }
             None => return gram_schmidt(x, m),
         }
     }
@@ -133,11 +145,11 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     });
     let tracked = (count + 1).min(block);
     let mut previous = vec![f64::INFINITY; tracked];
-    let mut refine_from = REFINE_FROM;
+    let mut refine_from = f64::INFINITY;
     let mut failed = false;
     let mut work = Workspace::new(size, block);
     let mut strains = DMatrix::zeros(size, block);
-    for _ in 0..MAX_ITERATIONS {
+    for iteration in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
         work.times(&m, &x);
         factor.solve_rows(&mut work.image, block);
@@ -160,6 +172,8 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
                 }
                 // A second failure, or one from a converged subspace: the joint-variable
                 // factors are the limit (n ≳ 20 000, where they are only ≈ 10 % accurate).
+                // The first iteration's Ritz pairs were not close enough: iterate as usual.
+                Err(_) if iteration == 0 => refine_from = REFINE_FROM,
                 Err(_) if failed || change <= TOLERANCE => return lowest_modes_exactly(chain, &k, &m, &x, count),
                 // Rayleigh-quotient iteration went to another mode, or a mode is still missing
                 // from the subspace: iterate on.

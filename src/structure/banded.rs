@@ -16,10 +16,11 @@ impl Band {
         Band { band: vec![[0.0; HALF_BAND + 1]; size] }
     }
 
-    /// `A += weight · cᵀc` for a sparse row `c` given as (index, coefficient) pairs.
-    fn add_outer(&mut self, row: &[(usize, f64)], weight: f64) {
-        for &(i, ci) in row {
-            for &(j, cj) in row {
+    /// `A += weight · cᵀc` for a sparse row `c` of `L` (index, coefficient) pairs (`L` fixed at
+    /// compile time, so the loops unroll).
+    fn add_outer<const L: usize>(&mut self, row: [(usize, f64); L], weight: f64) {
+        for &(i, ci) in &row {
+            for &(j, cj) in &row {
                 if j <= i {
                     self.band[i][i - j] += weight * ci * cj;
                 }
@@ -238,28 +239,6 @@ pub(super) fn joint_transpose_into(chain: &BarChain, g: &[f64], out: &mut [f64])
     }
 }
 
-/// A sparse row of at most three (index, coefficient) pairs, kept on the stack.
-#[derive(Clone, Copy)]
-struct Sparse {
-    entries: [(usize, f64); 3],
-    len: usize,
-}
-
-impl Sparse {
-    fn new(first: (usize, f64)) -> Sparse {
-        Sparse { entries: [first; 3], len: 1 }
-    }
-
-    fn push(&mut self, entry: (usize, f64)) {
-        self.entries[self.len] = entry;
-        self.len += 1;
-    }
-
-    fn entries(&self) -> &[(usize, f64)] {
-        &self.entries[..self.len]
-    }
-}
-
 /// Stiffness and mass of the chain in interleaved joint variables (§S2, §S3, §S4 cost note).
 pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let n = chain.len();
@@ -268,32 +247,29 @@ pub(super) fn assemble(chain: &BarChain) -> (Band, Band) {
     let segs = &chain.segments;
     for (i, s) in segs.iter().enumerate() {
         // Δφ_i = φ_i − φ_{i−1}, φ_i = (w_i − w_{i−1}) / l_i, w_{−1} = φ_{−1} = 0.
-        let mut dphi = Sparse::new((w(i), 1.0 / s.length));
-        if i >= 1 {
-            let prev = segs[i - 1].length;
-            dphi.push((w(i - 1), -1.0 / s.length - 1.0 / prev));
-            if i >= 2 {
-                dphi.push((w(i - 2), 1.0 / prev));
+        let (outer, spring) = ((w(i), 1.0 / s.length), s.bending_spring);
+        match i {
+            0 => k.add_outer([outer], spring),
+            1 => k.add_outer([outer, (w(0), -1.0 / s.length - 1.0 / segs[0].length)], spring),
+            _ => {
+                let prev = segs[i - 1].length;
+                k.add_outer([outer, (w(i - 1), -1.0 / s.length - 1.0 / prev), (w(i - 2), 1.0 / prev)], spring);
             }
         }
-        k.add_outer(dphi.entries(), s.bending_spring);
-        let mut dtheta = Sparse::new((th(i), 1.0));
-        if i >= 1 {
-            dtheta.push((th(i - 1), -1.0));
-        }
-        k.add_outer(dtheta.entries(), s.torsion_spring);
         // Midpoint CG: ζ_i − x θ_i with ζ_i = (w_{i−1} + w_i)/2.
-        let mut cg = Sparse::new((w(i), 0.5));
-        cg.push((th(i), -s.x_cg));
-        if i >= 1 {
-            cg.push((w(i - 1), 0.5));
+        let (cg, inertia) = ([(w(i), 0.5), (th(i), -s.x_cg)], s.mass * s.length);
+        if i == 0 {
+            k.add_outer([(th(i), 1.0)], s.torsion_spring);
+            m.add_outer(cg, inertia);
+        } else {
+            k.add_outer([(th(i), 1.0), (th(i - 1), -1.0)], s.torsion_spring);
+            m.add_outer([cg[0], cg[1], (w(i - 1), 0.5)], inertia);
         }
-        m.add_outer(cg.entries(), s.mass * s.length);
-        m.add_outer(&[(th(i), 1.0)], s.inertia * s.length);
+        m.add_outer([(th(i), 1.0)], s.inertia * s.length);
     }
     for p in &chain.bodies {
-        m.add_outer(&[(w(p.joint), 1.0), (th(p.joint), -p.x)], p.mass);
-        m.add_outer(&[(th(p.joint), 1.0)], p.inertia);
+        m.add_outer([(w(p.joint), 1.0), (th(p.joint), -p.x)], p.mass);
+        m.add_outer([(th(p.joint), 1.0)], p.inertia);
     }
     (k, m)
 }

@@ -38,48 +38,62 @@ const RESIDUAL_TOLERANCE: f64 = 1e-9;
 /// Largest accepted `|χ_iᵀ M χ_j − δ_ij|` of certified modes.
 const ORTHONORMALITY_TOLERANCE: f64 = 1e-8;
 
+/// Vectors of [`inverse_iteration`], reused from mode to mode (each written in full before it
+/// is read).
+struct Work {
+    step: Vec<f64>,
+    shape: Vec<f64>,
+    mass: Vec<f64>,
+    residual: Vec<f64>,
+}
+
+impl Work {
+    fn new(size: usize) -> Work {
+        Work { step: vec![0.0; size], shape: vec![0.0; size], mass: vec![0.0; size], residual: vec![0.0; size] }
+    }
+}
+
 /// One mode of `(K, M)` by inverse iteration at the shift `sigma` (its Ritz value) from the
 /// joint-variable vector `x`: `ω²` (the Rayleigh quotient, from the strain energy) and the
 /// mass-normalised shape `χ = (φ, θ)`, with the sign of the start. The first step is the plain
 /// `x ← (K − σM)⁻¹ M x`; the later ones, the same iteration in correction form (its Rayleigh
 /// quotient now differs from `σ`). `gap` is the distance from `σ` to the nearest other Ritz value.
-fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64, gap: f64) -> Result<(f64, Vec<f64>), ModeError> {
+fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64, gap: f64, work: &mut Work) -> Result<(f64, Vec<f64>), ModeError> {
     let factors = Ldlt::factor(k, m, sigma).ok_or(ModeError::Singular)?;
-    let mut step = vec![0.0; x.len()];
-    m.mul(&x, &mut step);
-    factors.solve(&mut step);
-    let sign = dot(&step, &x).signum();
-    x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
+    // The step; the shape, then the step's; its inertial forces; the residual.
+    let Work { step, shape, mass, residual } = work;
+    m.mul(&x, step);
+    factors.solve(step);
+    let sign = dot(step, &x).signum();
+    x.iter_mut().zip(step.iter()).for_each(|(v, y)| *v = sign * y);
     let mut previous = f64::INFINITY;
-    // The shape, then the step's; its inertial forces; the residual.
-    let (mut shape, mut mass, mut residual) = (vec![0.0; x.len()], vec![0.0; x.len()], vec![0.0; x.len()]);
     for _ in 0..STEPS {
-        from_joint_into(chain, &x, &mut shape);
-        chain.mass_times_into(&shape, &mut mass);
-        let norm = dot(&shape, &mass);
-        let (bending, torsion) = chain.strain_energies(&shape);
+        from_joint_into(chain, &x, shape);
+        chain.mass_times_into(shape, mass);
+        let norm = dot(shape, mass);
+        let (bending, torsion) = chain.strain_energies(shape);
         let omega_sq = 2.0 * (bending + torsion) / norm;
-        chain.stiffness_times_into(&shape, &mut residual);
-        residual.iter_mut().zip(&mass).for_each(|(s, f)| *s -= omega_sq * f);
-        joint_transpose_into(chain, &residual, &mut step);
-        factors.solve(&mut step);
+        chain.stiffness_times_into(shape, residual);
+        residual.iter_mut().zip(mass.iter()).for_each(|(s, f)| *s -= omega_sq * f);
+        joint_transpose_into(chain, residual, step);
+        factors.solve(step);
         // The step's part along x only rescales it (and carries the solve's error along the
         // mode, amplified by 1/(ω² − σ)): the change is measured without it.
-        from_joint_into(chain, &step, &mut shape);
-        let along = dot(&mass, &shape) / norm;
+        from_joint_into(chain, step, shape);
+        let along = dot(mass, shape) / norm;
         let size = x.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
         let change = step.iter().zip(&x).fold(0.0, |a: f64, (d, v)| a.max((d - along * v).abs())) / size;
         if !change.is_finite() {
             break;
         }
         let scale = 1.0 / norm.sqrt();
-        x.iter_mut().zip(&step).for_each(|(v, d)| *v = (*v - d) * scale);
+        x.iter_mut().zip(step.iter()).for_each(|(v, d)| *v = (*v - d) * scale);
         let ratio = (omega_sq - sigma).abs() / (0.5 * gap);
         if change <= TOLERANCE || change * ratio <= ERROR_BOUND || (change <= FLOOR && change >= 0.5 * previous) {
-            from_joint_into(chain, &x, &mut shape);
-            chain.mass_times_into(&shape, &mut mass);
-            let norm = dot(&shape, &mass);
-            let (bending, torsion) = chain.strain_energies(&shape);
+            from_joint_into(chain, &x, shape);
+            chain.mass_times_into(shape, mass);
+            let norm = dot(shape, mass);
+            let (bending, torsion) = chain.strain_energies(shape);
             return Ok((2.0 * (bending + torsion) / norm, shape.iter().map(|v| v / norm.sqrt()).collect()));
         }
         previous = change;
@@ -91,10 +105,11 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
 /// joint variables, `M`-orthonormal; `ritz` its values ascending): `(ω² ascending, shapes
 /// χ = (φ, θ))`, refined and certified ([`certify`], cut below the next Ritz value).
 pub(super) fn refine(chain: &BarChain, k: &Band, m: &Band, ritz_vectors: &DMatrix<f64>, ritz: &[f64], count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+    let mut work = Work::new(2 * chain.len());
     let mut modes = (0..count)
         .map(|c| {
             let gap = ritz.iter().enumerate().filter(|&(j, _)| j != c).fold(f64::INFINITY, |g, (_, r)| g.min((r - ritz[c]).abs()));
-            inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c], gap)
+            inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c], gap, &mut work)
         })
         .collect::<Result<Vec<_>, ModeError>>()?;
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -8,6 +8,7 @@ use super::nearby::lowest_modes_near;
 use super::refine::{certify, refine};
 use super::{BarChain, ModeError};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use std::cell::RefCell;
 
 /// Subspace-iteration cap.
 const MAX_ITERATIONS: usize = 500;
@@ -126,23 +127,7 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     let (k, m) = assemble(chain);
     // The springs are positive (case validation), so a failed factor is rounding, not data.
     let factor = Band { band: k.band.clone() }.cholesky().map_err(|_| ModeError::IllConditioned { segments: n })?;
-    // Start from the uniform clamped wing's shapes, alternating bending (w) and torsion (θ)
-    // and ordered by wavenumber (§S5), plus a small rough part so no mode is missed: most of
-    // the lowest modes are close to one of them, which saves subspace iterations.
-    let mut x = DMatrix::from_fn(size, block, |r, c| {
-        let eta = (r / 2 + 1) as f64 / n as f64;
-        let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
-        // Deterministic noise in [−1e-3, 1e-3) from a multiplicative hash (no sine per entry).
-        let hash = ((r + 1) * (c + 1)).wrapping_mul(2_654_435_761) % 1_048_576;
-        let rough = 1e-3 * (hash as f64 / 524_288.0 - 1.0);
-        let bending_column = c % 2 == 0;
-        let smooth = match (bending_column, r % 2 == 0) {
-            (true, true) => 1.0 - wave.cos(),
-            (false, false) => wave.sin(),
-            _ => 0.0,
-        };
-        smooth + rough
-    });
+    let mut x = start_block(n, block);
     let tracked = (count + 1).min(block);
     let mut previous = vec![f64::INFINITY; tracked];
     let mut refine_from = f64::INFINITY;
@@ -182,6 +167,41 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
         }
     }
     lowest_modes_exactly(chain, &k, &m, &x, count)
+}
+
+thread_local! {
+    /// The last [`uniform_wing_start`] built on this thread: it depends on n and the block
+    /// width only, so a sweep's designs share it.
+    static START: RefCell<Option<DMatrix<f64>>> = const { RefCell::new(None) };
+}
+
+/// [`uniform_wing_start`] for `n` segments and `block` columns, built once per thread.
+fn start_block(n: usize, block: usize) -> DMatrix<f64> {
+    START.with_borrow_mut(|cached| match cached {
+        Some(x) if x.nrows() == 2 * n && x.ncols() == block => x.clone(),
+        _ => cached.insert(uniform_wing_start(n, block)).clone(),
+    })
+}
+
+/// The subspace iteration's start for `n` segments (`block` columns, joint variables): the
+/// uniform clamped wing's shapes, alternating bending (w) and torsion (θ) and ordered by
+/// wavenumber (§S5), plus a small rough part so no mode is missed. Most of the lowest modes are
+/// close to one of them, which saves subspace iterations.
+fn uniform_wing_start(n: usize, block: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(2 * n, block, |r, c| {
+        let eta = (r / 2 + 1) as f64 / n as f64;
+        let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
+        // Deterministic noise in [−1e-3, 1e-3) from a multiplicative hash (no sine per entry).
+        let hash = ((r + 1) * (c + 1)).wrapping_mul(2_654_435_761) % 1_048_576;
+        let rough = 1e-3 * (hash as f64 / 524_288.0 - 1.0);
+        let bending_column = c % 2 == 0;
+        let smooth = match (bending_column, r % 2 == 0) {
+            (true, true) => 1.0 - wave.cos(),
+            (false, false) => wave.sin(),
+            _ => 0.0,
+        };
+        smooth + rough
+    })
 }
 
 /// The lowest `count` modes when the joint-variable factors are too inaccurate for [`refine`]:

@@ -18,8 +18,8 @@ use std::f64::consts::TAU;
 
 /// Inverse-iteration steps allowed per mode. Each divides the error by the ratio of the shift's
 /// distances to this mode and the nearest other (≈ 1e-4 and below from the first subspace
-/// iteration; on goland_doe 1.3 correction steps after the plain one at n = 200), or, at n ≈ 10⁴ where the joint-variable factor itself is inaccurate, by
-/// about 3 (twenty steps).
+/// iteration; on goland_doe 1.3 correction steps after the plain one at n = 200), or, at
+/// n ≈ 10⁴ where the joint-variable factor itself is inaccurate, by about 3 (twenty steps).
 const STEPS: usize = 60;
 /// Largest change `‖δ‖∞ / ‖x‖∞` of the last step: the error left is that times the ratio.
 const TOLERANCE: f64 = 1e-10;

@@ -11,18 +11,23 @@
 //! (spring moments and inertial forces, no large entries cancel): the solve's error is then
 //! relative to the small correction, and the shapes converge to the dense solver's.
 
-use super::banded::{dot, from_joint, from_joint_into, joint_transpose_into, with_width, Band, HALF_BAND};
+use super::banded::{dot, from_joint_into, joint_transpose_into, Band, HALF_BAND};
 use super::{BarChain, ModeError};
 use nalgebra::DMatrix;
 use std::f64::consts::TAU;
 
 /// Inverse-iteration steps allowed per mode. Each divides the error by the ratio of the shift's
-/// distances to this mode and the nearest other (≈ 1e-3 from a converging subspace; three
-/// steps at n = 200), or, at n ≈ 10⁴ where the joint-variable factor itself is inaccurate, by
-/// about 3 (twenty steps).
+/// distances to this mode and the nearest other (≈ 1e-4 and below from the first subspace
+/// iteration; on goland_doe 1.3 correction steps after the plain one at n = 200), or, at
+/// n ≈ 10⁴ where the joint-variable factor itself is inaccurate, by about 3 (twenty steps).
 const STEPS: usize = 60;
 /// Largest change `‖δ‖∞ / ‖x‖∞` of the last step: the error left is that times the ratio.
 const TOLERANCE: f64 = 1e-10;
+/// Error bound at which the iteration stops before [`TOLERANCE`] is met: the error left
+/// after a step is its change times the ratio `|ω² − σ| / |ω_j² − σ|`, estimated with half the
+/// distance from `σ` to the nearest other Ritz value (an upper bound of the eigenvalue above, a
+/// close one of the eigenvalue below).
+const ERROR_BOUND: f64 = 1e-14;
 /// Below this change, a step no smaller than half the one before has reached the rounding
 /// floor of the joint variables (≈ 1e-10 at n = 20 000) and ends the iteration too.
 const FLOOR: f64 = 1e-8;
@@ -33,46 +38,62 @@ const RESIDUAL_TOLERANCE: f64 = 1e-9;
 /// Largest accepted `|χ_iᵀ M χ_j − δ_ij|` of certified modes.
 const ORTHONORMALITY_TOLERANCE: f64 = 1e-8;
 
+/// Vectors of [`inverse_iteration`], reused from mode to mode (each written in full before it
+/// is read).
+struct Work {
+    step: Vec<f64>,
+    shape: Vec<f64>,
+    mass: Vec<f64>,
+    residual: Vec<f64>,
+}
+
+impl Work {
+    fn new(size: usize) -> Work {
+        Work { step: vec![0.0; size], shape: vec![0.0; size], mass: vec![0.0; size], residual: vec![0.0; size] }
+    }
+}
+
 /// One mode of `(K, M)` by inverse iteration at the shift `sigma` (its Ritz value) from the
 /// joint-variable vector `x`: `ω²` (the Rayleigh quotient, from the strain energy) and the
 /// mass-normalised shape `χ = (φ, θ)`, with the sign of the start. The first step is the plain
 /// `x ← (K − σM)⁻¹ M x`; the later ones, the same iteration in correction form (its Rayleigh
-/// quotient now differs from `σ`).
-fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64) -> Result<(f64, Vec<f64>), ModeError> {
+/// quotient now differs from `σ`). `gap` is the distance from `σ` to the nearest other Ritz value.
+fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigma: f64, gap: f64, work: &mut Work) -> Result<(f64, Vec<f64>), ModeError> {
     let factors = Ldlt::factor(k, m, sigma).ok_or(ModeError::Singular)?;
-    let mut step = vec![0.0; x.len()];
-    m.mul(&x, &mut step);
-    factors.solve(&mut step);
-    let sign = dot(&step, &x).signum();
-    x.iter_mut().zip(&step).for_each(|(v, y)| *v = sign * y);
+    // The step; the shape, then the step's; its inertial forces; the residual.
+    let Work { step, shape, mass, residual } = work;
+    m.mul(&x, step);
+    factors.solve(step);
+    let sign = dot(step, &x).signum();
+    x.iter_mut().zip(step.iter()).for_each(|(v, y)| *v = sign * y);
     let mut previous = f64::INFINITY;
-    // The shape, then the step's; the residual.
-    let (mut shape, mut residual) = (vec![0.0; x.len()], vec![0.0; x.len()]);
     for _ in 0..STEPS {
-        from_joint_into(chain, &x, &mut shape);
-        let mass = chain.mass_times(&shape);
-        let norm = dot(&shape, &mass);
-        let (bending, torsion) = chain.strain_energies(&shape);
+        from_joint_into(chain, &x, shape);
+        chain.mass_times_into(shape, mass);
+        let norm = dot(shape, mass);
+        let (bending, torsion) = chain.strain_energies(shape);
         let omega_sq = 2.0 * (bending + torsion) / norm;
-        chain.stiffness_times_into(&shape, &mut residual);
-        residual.iter_mut().zip(&mass).for_each(|(s, f)| *s -= omega_sq * f);
-        joint_transpose_into(chain, &residual, &mut step);
-        factors.solve(&mut step);
+        chain.stiffness_times_into(shape, residual);
+        residual.iter_mut().zip(mass.iter()).for_each(|(s, f)| *s -= omega_sq * f);
+        joint_transpose_into(chain, residual, step);
+        factors.solve(step);
         // The step's part along x only rescales it (and carries the solve's error along the
         // mode, amplified by 1/(ω² − σ)): the change is measured without it.
-        from_joint_into(chain, &step, &mut shape);
-        let along = dot(&mass, &shape) / norm;
+        from_joint_into(chain, step, shape);
+        let along = dot(mass, shape) / norm;
         let size = x.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
         let change = step.iter().zip(&x).fold(0.0, |a: f64, (d, v)| a.max((d - along * v).abs())) / size;
         if !change.is_finite() {
             break;
         }
         let scale = 1.0 / norm.sqrt();
-        x.iter_mut().zip(&step).for_each(|(v, d)| *v = (*v - d) * scale);
-        if change <= TOLERANCE || (change <= FLOOR && change >= 0.5 * previous) {
-            let shape = from_joint(chain, &x);
-            let norm = dot(&shape, &chain.mass_times(&shape));
-            let (bending, torsion) = chain.strain_energies(&shape);
+        x.iter_mut().zip(step.iter()).for_each(|(v, d)| *v = (*v - d) * scale);
+        let ratio = (omega_sq - sigma).abs() / (0.5 * gap);
+        if change <= TOLERANCE || change * ratio <= ERROR_BOUND || (change <= FLOOR && change >= 0.5 * previous) {
+            from_joint_into(chain, &x, shape);
+            chain.mass_times_into(shape, mass);
+            let norm = dot(shape, mass);
+            let (bending, torsion) = chain.strain_energies(shape);
             return Ok((2.0 * (bending + torsion) / norm, shape.iter().map(|v| v / norm.sqrt()).collect()));
         }
         previous = change;
@@ -84,8 +105,12 @@ fn inverse_iteration(chain: &BarChain, k: &Band, m: &Band, mut x: Vec<f64>, sigm
 /// joint variables, `M`-orthonormal; `ritz` its values ascending): `(ω² ascending, shapes
 /// χ = (φ, θ))`, refined and certified ([`certify`], cut below the next Ritz value).
 pub(super) fn refine(chain: &BarChain, k: &Band, m: &Band, ritz_vectors: &DMatrix<f64>, ritz: &[f64], count: usize) -> Result<(Vec<f64>, DMatrix<f64>), ModeError> {
+    let mut work = Work::new(2 * chain.len());
     let mut modes = (0..count)
-        .map(|c| inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c]))
+        .map(|c| {
+            let gap = ritz.iter().enumerate().filter(|&(j, _)| j != c).fold(f64::INFINITY, |g, (_, r)| g.min((r - ritz[c]).abs()));
+            inverse_iteration(chain, k, m, ritz_vectors.column(c).as_slice().to_vec(), ritz[c], gap, &mut work)
+        })
         .collect::<Result<Vec<_>, ModeError>>()?;
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let values: Vec<f64> = modes.iter().map(|m| m.0).collect();
@@ -168,33 +193,37 @@ impl Ldlt {
         let size = k.band.len();
         let mut f = Ldlt { l: Vec::with_capacity(size), pivots: Vec::with_capacity(size), negative: 0 };
         for (i, (kr, mr)) in k.band.iter().zip(&m.band).enumerate() {
-            let width = HALF_BAND.min(i);
-            let (above, pivots) = (&f.l[i - width..], &f.pivots[i - width..]);
-            let (row, d) = with_width(width, |width| Ldlt::row(above, pivots, width, kr, mr, sigma));
-            f.l.push(row);
+            let (l, pivots) = (&f.l[..i], &f.pivots[..i]);
+            let (row, d) = match i {
+                0 => Ldlt::row::<0>(&[], &[], kr, mr, sigma),
+                1 => Ldlt::row::<1>(l.try_into().ok()?, pivots.try_into().ok()?, kr, mr, sigma),
+                2 => Ldlt::row::<2>(l.try_into().ok()?, pivots.try_into().ok()?, kr, mr, sigma),
+                3 => Ldlt::row::<3>(l.try_into().ok()?, pivots.try_into().ok()?, kr, mr, sigma),
+                _ => Ldlt::row::<HALF_BAND>(l[i - HALF_BAND..].try_into().ok()?, pivots[i - HALF_BAND..].try_into().ok()?, kr, mr, sigma),
+            };
             if d == 0.0 || !d.is_finite() {
                 return None;
             }
             f.negative += usize::from(d < 0.0);
+            f.l.push(row);
             f.pivots.push(d);
         }
         Some(f)
     }
 
-    /// Row `i` of `L` (its `width` entries left of the diagonal) and its pivot, from the rows
-    /// `i − width … i − 1` above (`above`, `pivots`): `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for
-    /// `j = i − width … i − 1` (each sum in ascending `q`), `L_ij = t_j / D_j`,
-    /// `D_i = A_ii − Σ_j t_j L_ij`.
+    /// Row `i` of `L` (its `W` entries left of the diagonal, `W = min(i, HALF_BAND)` fixed at
+    /// compile time so the loops unroll) and its pivot, from the rows `i − W … i − 1` above
+    /// (`above`, `pivots`): `t_j = A_ij − Σ_{q<j} L_iq D_q L_jq` for `j = i − W … i − 1` (each
+    /// sum in ascending `q`), `L_ij = t_j / D_j`, `D_i = A_ii − Σ_j t_j L_ij`.
     #[inline(always)]
-    fn row(above: &[[f64; HALF_BAND + 1]], pivots: &[f64], width: usize, kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
-        let (above, pivots) = (&above[..width], &pivots[..width]);
+    fn row<const W: usize>(above: &[[f64; HALF_BAND + 1]; W], pivots: &[f64; W], kr: &[f64; HALF_BAND + 1], mr: &[f64; HALF_BAND + 1], sigma: f64) -> ([f64; HALF_BAND + 1], f64) {
         // `scaled[e] = L[i][i−e] D_{i−e}` of this row; `row` its `L` entries.
         let (mut scaled, mut row) = ([0.0; HALF_BAND + 1], [0.0; HALF_BAND + 1]);
         let mut d = kr[0] - sigma * mr[0];
-        for dj in (1..width + 1).rev() {
-            let (lj, pivot) = (&above[width - dj], pivots[width - dj]);
+        for dj in (1..W + 1).rev() {
+            let (lj, pivot) = (&above[W - dj], pivots[W - dj]);
             let mut t = kr[dj] - sigma * mr[dj];
-            for dq in (dj + 1..width + 1).rev() {
+            for dq in (dj + 1..W + 1).rev() {
                 t -= scaled[dq] * lj[dq - dj];
             }
             scaled[dj] = t;

@@ -8,13 +8,20 @@ use super::nearby::lowest_modes_near;
 use super::refine::{certify, refine};
 use super::{BarChain, ModeError};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use std::cell::RefCell;
 
 /// Subspace-iteration cap.
 const MAX_ITERATIONS: usize = 500;
 /// Relative change of the Ritz values (the retained modes' and the next) below which the
-/// Ritz pairs go to [`refine`]: on the shipped wings after two iterations. A refinement that
-/// fails (a Ritz pair went to another mode, or one is missing) waits for a 1000× smaller change.
+/// Ritz pairs go to [`refine`] after a refinement from the first iteration's failed (the first
+/// iteration's go at once: from the uniform wing's shapes they are within ≈ 1e-4 in `ω²` on the
+/// shipped wings, and the certificate decides). A refinement that fails later (a Ritz pair went
+/// to another mode, or one is missing) waits for a 1000× smaller change.
 const REFINE_FROM: f64 = 1e-1;
+/// Smallest pivot of the scaled Gram factor (`L_ii² / G_ii`, ≈ 1 / its condition) for which one
+/// Cholesky QR pass is enough: it leaves the columns `M`-orthonormal to ≈ ε / that, 1e-10,
+/// which moves the Ritz values (shifts and starts for [`refine`]) by as little.
+const ONE_PASS: f64 = 1e-6;
 /// Relative change of the Ritz values at which the subspace has converged: a refinement that
 /// fails then (or a second time) hands over to [`lowest_modes_exactly`].
 const TOLERANCE: f64 = 1e-12;
@@ -50,27 +57,33 @@ fn from_rows(rows: &[f64], x: &mut DMatrix<f64>) {
     }
 }
 
-/// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR applied twice
-/// (`G = XᵀMX = LLᵀ`, `X ← X L⁻ᵀ`), falling back to classical Gram–Schmidt with
-/// re-orthogonalisation when `G` is numerically singular (the first step, where `K⁻¹`
-/// amplifies every column towards the lowest mode).
+/// Make the columns of `x` orthonormal in the `M` inner product: Cholesky QR (`G = XᵀMX = LLᵀ`,
+/// `X ← X L⁻ᵀ`), a second pass where the first `G` was poorly conditioned ([`ONE_PASS`]),
+/// falling back to classical Gram–Schmidt with re-orthogonalisation when `G` is numerically
+/// singular (where `K⁻¹` amplifies every column towards the lowest mode).
 fn m_orthonormalise(x: &mut DMatrix<f64>, m: &Band, work: &mut Workspace) {
     for _pass in 0..2 {
         work.times(m, x);
         from_rows(&work.image, &mut work.product);
         let gram = x.tr_mul(&work.product);
         let gram = (&gram + gram.transpose()) * 0.5;
-        let factor = gram.cholesky().map(|c| c.l());
+        let factor = gram.clone().cholesky().map(|c| c.l());
         let well_conditioned = factor.as_ref().is_some_and(|l| {
             let d = l.diagonal();
             d.min() > 1e-6 * d.max()
         });
         match factor.filter(|_| well_conditioned) {
-            Some(l) => match l.try_inverse() {
-                // X ← X L⁻ᵀ with the small inverse formed once (a block × block matrix).
-                Some(linv) => *x = &*x * linv.transpose(),
-                None => return gram_schmidt(x, m),
-            },
+            Some(l) => {
+                let one_pass = (0..l.nrows()).all(|i| l[(i, i)] * l[(i, i)] >= ONE_PASS * gram[(i, i)]);
+                match l.try_inverse() {
+                    // X ← X L⁻ᵀ with the small inverse formed once (a block × block matrix).
+                    Some(linv) => *x = &*x * linv.transpose(),
+                    None => return gram_schmidt(x, m),
+                }
+                if one_pass {
+                    return;
+                }
+            }
             None => return gram_schmidt(x, m),
         }
     }
@@ -114,30 +127,14 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
     let (k, m) = assemble(chain);
     // The springs are positive (case validation), so a failed factor is rounding, not data.
     let factor = Band { band: k.band.clone() }.cholesky().map_err(|_| ModeError::IllConditioned { segments: n })?;
-    // Start from the uniform clamped wing's shapes, alternating bending (w) and torsion (θ)
-    // and ordered by wavenumber (§S5), plus a small rough part so no mode is missed: most of
-    // the lowest modes are close to one of them, which saves subspace iterations.
-    let mut x = DMatrix::from_fn(size, block, |r, c| {
-        let eta = (r / 2 + 1) as f64 / n as f64;
-        let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
-        // Deterministic noise in [−1e-3, 1e-3) from a multiplicative hash (no sine per entry).
-        let hash = ((r + 1) * (c + 1)).wrapping_mul(2_654_435_761) % 1_048_576;
-        let rough = 1e-3 * (hash as f64 / 524_288.0 - 1.0);
-        let bending_column = c % 2 == 0;
-        let smooth = match (bending_column, r % 2 == 0) {
-            (true, true) => 1.0 - wave.cos(),
-            (false, false) => wave.sin(),
-            _ => 0.0,
-        };
-        smooth + rough
-    });
+    let mut x = start_block(n, block);
     let tracked = (count + 1).min(block);
     let mut previous = vec![f64::INFINITY; tracked];
-    let mut refine_from = REFINE_FROM;
+    let mut refine_from = f64::INFINITY;
     let mut failed = false;
     let mut work = Workspace::new(size, block);
     let mut strains = DMatrix::zeros(size, block);
-    for _ in 0..MAX_ITERATIONS {
+    for iteration in 0..MAX_ITERATIONS {
         // Y = K⁻¹ M X, then M-orthonormal, so the Rayleigh–Ritz pencil is (YᵀKY, I).
         work.times(&m, &x);
         factor.solve_rows(&mut work.image, block);
@@ -160,6 +157,8 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
                 }
                 // A second failure, or one from a converged subspace: the joint-variable
                 // factors are the limit (n ≳ 20 000, where they are only ≈ 10 % accurate).
+                // The first iteration's Ritz pairs were not close enough: iterate as usual.
+                Err(_) if iteration == 0 => refine_from = REFINE_FROM,
                 Err(_) if failed || change <= TOLERANCE => return lowest_modes_exactly(chain, &k, &m, &x, count),
                 // Rayleigh-quotient iteration went to another mode, or a mode is still missing
                 // from the subspace: iterate on.
@@ -168,6 +167,41 @@ pub(crate) fn lowest_modes(chain: &BarChain, count: usize) -> Result<(Vec<f64>, 
         }
     }
     lowest_modes_exactly(chain, &k, &m, &x, count)
+}
+
+thread_local! {
+    /// The last [`uniform_wing_start`] built on this thread: it depends on n and the block
+    /// width only, so a sweep's designs share it.
+    static START: RefCell<Option<DMatrix<f64>>> = const { RefCell::new(None) };
+}
+
+/// [`uniform_wing_start`] for `n` segments and `block` columns, built once per thread.
+fn start_block(n: usize, block: usize) -> DMatrix<f64> {
+    START.with_borrow_mut(|cached| match cached {
+        Some(x) if x.nrows() == 2 * n && x.ncols() == block => x.clone(),
+        _ => cached.insert(uniform_wing_start(n, block)).clone(),
+    })
+}
+
+/// The subspace iteration's start for `n` segments (`block` columns, joint variables): the
+/// uniform clamped wing's shapes, alternating bending (w) and torsion (θ) and ordered by
+/// wavenumber (§S5), plus a small rough part so no mode is missed. Most of the lowest modes are
+/// close to one of them, which saves subspace iterations.
+fn uniform_wing_start(n: usize, block: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(2 * n, block, |r, c| {
+        let eta = (r / 2 + 1) as f64 / n as f64;
+        let wave = (2 * (c / 2) + 1) as f64 * std::f64::consts::FRAC_PI_2 * eta;
+        // Deterministic noise in [−1e-3, 1e-3) from a multiplicative hash (no sine per entry).
+        let hash = ((r + 1) * (c + 1)).wrapping_mul(2_654_435_761) % 1_048_576;
+        let rough = 1e-3 * (hash as f64 / 524_288.0 - 1.0);
+        let bending_column = c % 2 == 0;
+        let smooth = match (bending_column, r % 2 == 0) {
+            (true, true) => 1.0 - wave.cos(),
+            (false, false) => wave.sin(),
+            _ => 0.0,
+        };
+        smooth + rough
+    })
 }
 
 /// The lowest `count` modes when the joint-variable factors are too inaccurate for [`refine`]:

@@ -49,6 +49,14 @@ pub(super) struct ShiftedLu<const N: usize> {
     pivot: Vec<usize>,
 }
 
+/// The buffers of a [`ShiftedLu`], kept to factor again without allocating
+/// ([`ShiftedLu::new_in`]).
+#[derive(Default)]
+pub(super) struct LuBuffers {
+    lu: Vec<C>,
+    pivot: Vec<usize>,
+}
+
 impl<const N: usize> ShiftedLu<N> {
     /// The order.
     #[inline(always)]
@@ -64,15 +72,29 @@ impl<const N: usize> ShiftedLu<N> {
     /// (1: Hessenberg, `O(n²)`; `n`: dense). Partial pivoting keeps the band: only rows
     /// `k..=k + lower` can hold a nonzero in column `k` at step `k`.
     pub(super) fn new<E: Entry>(n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
+        Self::new_in(LuBuffers::default(), n, lower, entry, lambda, tiny_pivot)
+    }
+
+    /// [`Self::new`] in `buffers` (from [`Self::into_buffers`]). Only the band (columns from
+    /// `i − lower` on in row `i`) is written where the buffer already has `n²` entries: nothing
+    /// left of it is read, by the factorisation (its pivot rows and updates stay in the band)
+    /// or by the solves (`U` and the band's multipliers), so the values are those of `new`.
+    #[inline]
+    pub(super) fn new_in<E: Entry>(buffers: LuBuffers, n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
         let n = if N == 0 { n } else { N };
-        // Row by row (no separate zero fill): zeros left of the band, `A − λI` from it on.
-        let mut lu = Vec::with_capacity(n * n);
-        for i in 0..n {
-            let band = i.saturating_sub(lower);
-            lu.extend((0..n).map(|j| if j < band { C::new(0.0, 0.0) } else { entry(i, j).complex() }));
-            lu[i * n + i] -= lambda;
+        let LuBuffers { mut lu, mut pivot } = buffers;
+        if lu.len() != n * n {
+            lu.clear();
+            lu.resize(n * n, C::new(0.0, 0.0));
         }
-        let mut pivot = Vec::with_capacity(n);
+        let lu_all = &mut lu[..n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(lower)..n {
+                lu_all[i * n + j] = entry(i, j).complex();
+            }
+            lu_all[i * n + i] -= lambda;
+        }
+        pivot.clear();
         for k in 0..n {
             let rows = k..n.min(k + lower + 1);
             let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
@@ -96,6 +118,11 @@ impl<const N: usize> ShiftedLu<N> {
             }
         }
         ShiftedLu { n, lower, lu, pivot }
+    }
+
+    /// The buffers, for [`Self::new_in`].
+    pub(super) fn into_buffers(self) -> LuBuffers {
+        LuBuffers { lu: self.lu, pivot: self.pivot }
     }
 
     /// Solves `(A − λI) x = b` in place (`x = b` on entry).

@@ -6,7 +6,8 @@
 //! steps from up to three start vectors, each accepted by its residual. The iteration works in
 //! one `n`-vector buffer per eigenvector and reads the matrix in place (no copy, no transpose).
 
-use super::lu::{Entry, ShiftedLu};
+use super::lu::{Entry, LuBuffers, ShiftedLu};
+use std::cell::Cell;
 use nalgebra::{Complex, DMatrix, DVector, DVectorView};
 
 /// Complex f64.
@@ -58,6 +59,8 @@ pub fn eigenvector(a: &DMatrix<f64>, lambda: C) -> Option<Vector> {
 pub struct HessenbergVectors {
     form: Form,
     norm: f64,
+    /// The factorisation's buffers, kept from one eigenvalue to the next.
+    spare: Cell<LuBuffers>,
 }
 
 /// `H` and the map `y ↦ x` from a vector of `H` to one of the reduced matrix.
@@ -87,7 +90,7 @@ impl Reduction {
 impl HessenbergVectors {
     /// A real solver for order `n`, to be filled through [`Self::refill`] and [`Self::filled`].
     pub(crate) fn real(n: usize) -> Self {
-        HessenbergVectors { form: Form::Real(Reduction::new(n)), norm: f64::MIN_POSITIVE }
+        HessenbergVectors { form: Form::Real(Reduction::new(n)), norm: f64::MIN_POSITIVE, spare: Cell::default() }
     }
 
     /// The reduction to refill for a real matrix of order `n`: unit scales, no reflectors (as
@@ -122,7 +125,7 @@ impl HessenbergVectors {
             return None;
         }
         let (q, h) = super::complex_hessenberg(a.clone());
-        Some(HessenbergVectors { form: Form::Complex { q, h }, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())) })
+        Some(HessenbergVectors { form: Form::Complex { q, h }, norm: one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())), spare: Cell::default() })
     }
 
     /// Every eigenvalue of `A` (complex Hessenberg QR, [`super::hessenberg_eigenvalues`]);
@@ -182,15 +185,16 @@ impl HessenbergVectors {
     fn vectors_of<const N: usize, E: Entry>(&self, n: usize, entry: impl Fn(usize, usize) -> E + Copy, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
         let n = if N == 0 { n } else { N };
         let norm = self.norm.max(lambda.norm());
-        let lu = ShiftedLu::<N>::new(n, 1, entry, lambda, f64::EPSILON * norm);
+        let lu = ShiftedLu::<N>::new_in(self.spare.take(), n, 1, entry, lambda, f64::EPSILON * norm);
         let mut v = vec![C::new(0.0, 0.0); n];
-        if !iterate(&mut v, norm, |y| lu.solve(y), |y| residual(1, entry, lambda, y, false)) {
-            return None;
-        }
-        let right = self.original::<N>(&v, false);
-        // Aᵀ = D⁻¹ Q Hᵀ Qᵀ D for a real Q: the left vector of A is D⁻¹ Q times that of H.
-        let left = (left && iterate(&mut v, norm, |w| lu.solve_transposed(w), |w| residual(1, entry, lambda, w, true))).then(|| self.original::<N>(&v, true));
-        Some((right, left))
+        let found = iterate(&mut v, norm, |y| lu.solve(y), |y| residual(1, entry, lambda, y, false)).then(|| {
+            let right = self.original::<N>(&v, false);
+            // Aᵀ = D⁻¹ Q Hᵀ Qᵀ D for a real Q: the left vector of A is D⁻¹ Q times that of H.
+            let left = (left && iterate(&mut v, norm, |w| lu.solve_transposed(w), |w| residual(1, entry, lambda, w, true))).then(|| self.original::<N>(&v, true));
+            (right, left)
+        });
+        self.spare.set(lu.into_buffers());
+        found
     }
 
     /// `D Q y` (or `D⁻¹ Q y` for a vector of `Aᵀ`), at unit norm and with the phase fixed

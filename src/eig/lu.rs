@@ -186,6 +186,30 @@ mod tests {
             .sqrt()
     }
 
+    /// Factors in buffers left by a dense factorisation (every entry nonzero, left of the band
+    /// included) solve bit for bit as fresh ones: nothing left of the band is read.
+    #[test]
+    fn refactoring_in_used_buffers_gives_the_fresh_factors_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [2, 5, 12] {
+            let dense: Vec<f64> = (0..n * n).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let hessenberg: Vec<f64> = (0..n * n).map(|k| if k / n > k % n + 1 { 0.0 } else { rng.gen_range(-1.0..1.0) }).collect();
+            let lambda = C::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
+            let used = ShiftedLu::<0>::new(n, n, |i, j| dense[i * n + j], C::new(0.3, -0.2), 1e-300).into_buffers();
+            let again = ShiftedLu::<0>::new_in(used, n, 1, |i, j| hessenberg[i * n + j], lambda, 1e-300);
+            let fresh = ShiftedLu::<0>::new(n, 1, |i, j| hessenberg[i * n + j], lambda, 1e-300);
+            let b: Vec<C> = (0..n).map(|_| C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))).collect();
+            let (mut x, mut y, mut xt, mut yt) = (b.clone(), b.clone(), b.clone(), b.clone());
+            again.solve(&mut x);
+            fresh.solve(&mut y);
+            again.solve_transposed(&mut xt);
+            fresh.solve_transposed(&mut yt);
+            let bits = |v: &[C]| v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect::<Vec<_>>();
+            assert_eq!(bits(&x), bits(&y), "n = {n}: solve");
+            assert_eq!(bits(&xt), bits(&yt), "n = {n}: transposed solve");
+        }
+    }
+
     #[test]
     fn both_solves_invert_the_shifted_matrix_dense_and_hessenberg() {
         // Pivoting swaps rows at most steps (random entries, λ inside the spectrum's range), so

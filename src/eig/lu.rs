@@ -49,6 +49,14 @@ pub(super) struct ShiftedLu<const N: usize> {
     pivot: Vec<usize>,
 }
 
+/// The buffers of a [`ShiftedLu`], kept to factor again without allocating
+/// ([`ShiftedLu::new_in`]).
+#[derive(Default)]
+pub(super) struct LuBuffers {
+    lu: Vec<C>,
+    pivot: Vec<usize>,
+}
+
 impl<const N: usize> ShiftedLu<N> {
     /// The order.
     #[inline(always)]
@@ -64,15 +72,29 @@ impl<const N: usize> ShiftedLu<N> {
     /// (1: Hessenberg, `O(n²)`; `n`: dense). Partial pivoting keeps the band: only rows
     /// `k..=k + lower` can hold a nonzero in column `k` at step `k`.
     pub(super) fn new<E: Entry>(n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
+        Self::new_in(LuBuffers::default(), n, lower, entry, lambda, tiny_pivot)
+    }
+
+    /// [`Self::new`] in `buffers` (from [`Self::into_buffers`]). Only the band (columns from
+    /// `i − lower` on in row `i`) is written where the buffer already has `n²` entries: nothing
+    /// left of it is read, by the factorisation (its pivot rows and updates stay in the band)
+    /// or by the solves (`U` and the band's multipliers), so the values are those of `new`.
+    #[inline]
+    pub(super) fn new_in<E: Entry>(buffers: LuBuffers, n: usize, lower: usize, entry: impl Fn(usize, usize) -> E, lambda: C, tiny_pivot: f64) -> Self {
         let n = if N == 0 { n } else { N };
-        // Row by row (no separate zero fill): zeros left of the band, `A − λI` from it on.
-        let mut lu = Vec::with_capacity(n * n);
-        for i in 0..n {
-            let band = i.saturating_sub(lower);
-            lu.extend((0..n).map(|j| if j < band { C::new(0.0, 0.0) } else { entry(i, j).complex() }));
-            lu[i * n + i] -= lambda;
+        let LuBuffers { mut lu, mut pivot } = buffers;
+        if lu.len() != n * n {
+            lu.clear();
+            lu.resize(n * n, C::new(0.0, 0.0));
         }
-        let mut pivot = Vec::with_capacity(n);
+        let lu_all = &mut lu[..n * n];
+        for i in 0..n {
+            for j in i.saturating_sub(lower)..n {
+                lu_all[i * n + j] = entry(i, j).complex();
+            }
+            lu_all[i * n + i] -= lambda;
+        }
+        pivot.clear();
         for k in 0..n {
             let rows = k..n.min(k + lower + 1);
             let pivot_row = rows.clone().max_by(|&x, &y| lu[x * n + k].l1_norm().total_cmp(&lu[y * n + k].l1_norm())).unwrap_or(k);
@@ -96,6 +118,11 @@ impl<const N: usize> ShiftedLu<N> {
             }
         }
         ShiftedLu { n, lower, lu, pivot }
+    }
+
+    /// The buffers, for [`Self::new_in`].
+    pub(super) fn into_buffers(self) -> LuBuffers {
+        LuBuffers { lu: self.lu, pivot: self.pivot }
     }
 
     /// Solves `(A − λI) x = b` in place (`x = b` on entry).
@@ -157,6 +184,30 @@ mod tests {
             })
             .sum::<f64>()
             .sqrt()
+    }
+
+    /// Factors in buffers left by a dense factorisation (every entry nonzero, left of the band
+    /// included) solve bit for bit as fresh ones: nothing left of the band is read.
+    #[test]
+    fn refactoring_in_used_buffers_gives_the_fresh_factors_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [2, 5, 12] {
+            let dense: Vec<f64> = (0..n * n).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let hessenberg: Vec<f64> = (0..n * n).map(|k| if k / n > k % n + 1 { 0.0 } else { rng.gen_range(-1.0..1.0) }).collect();
+            let lambda = C::new(rng.gen_range(-0.5..0.5), rng.gen_range(-0.5..0.5));
+            let used = ShiftedLu::<0>::new(n, n, |i, j| dense[i * n + j], C::new(0.3, -0.2), 1e-300).into_buffers();
+            let again = ShiftedLu::<0>::new_in(used, n, 1, |i, j| hessenberg[i * n + j], lambda, 1e-300);
+            let fresh = ShiftedLu::<0>::new(n, 1, |i, j| hessenberg[i * n + j], lambda, 1e-300);
+            let b: Vec<C> = (0..n).map(|_| C::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))).collect();
+            let (mut x, mut y, mut xt, mut yt) = (b.clone(), b.clone(), b.clone(), b.clone());
+            again.solve(&mut x);
+            fresh.solve(&mut y);
+            again.solve_transposed(&mut xt);
+            fresh.solve_transposed(&mut yt);
+            let bits = |v: &[C]| v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect::<Vec<_>>();
+            assert_eq!(bits(&x), bits(&y), "n = {n}: solve");
+            assert_eq!(bits(&xt), bits(&yt), "n = {n}: transposed solve");
+        }
     }
 
     #[test]

@@ -8,27 +8,6 @@ use crate::structure::{BarChain, Modes};
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
-/// Modal displacements of one strip: `(ζ_i, φ_i, θ_i)` for every retained mode.
-struct StripMotion {
-    zeta: Vec<f64>,
-    phi: Vec<f64>,
-    theta: Vec<f64>,
-}
-
-fn strip_motions(chain: &BarChain, modes: &Modes) -> Vec<StripMotion> {
-    let n = chain.len();
-    let nr = modes.omega.len();
-    let zetas: Vec<Vec<f64>> =
-        (0..nr).map(|r| chain.midpoint_deflection(&modes.shapes.column(r).as_slice()[..n])).collect();
-    (0..n)
-        .map(|i| StripMotion {
-            zeta: (0..nr).map(|r| zetas[r][i]).collect(),
-            phi: (0..nr).map(|r| modes.shapes[(i, r)]).collect(),
-            theta: (0..nr).map(|r| modes.shapes[(n + i, r)]).collect(),
-        })
-        .collect()
-}
-
 /// What one strip's airload is made of (§A2): width `l`, semichord `b`, the offsets from the
 /// elastic axis `x_AC`, `x_MC`, `x_CP` (§C), `πρb²`, `κρbC̄_lα` and the sweep's `cos Λ`, `tan Λ`.
 struct Strip {
@@ -91,17 +70,22 @@ fn entries(w: &Strip, a: [f64; 3], b: [f64; 3]) -> [f64; OPERATORS] {
 ///   giving `U² K_2^c` and `U C_1^c` (and `C_1^c` without `x_CP θ̇` for SQU, §A5).
 pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scaling) -> ModalAero {
     let nr = modes.omega.len();
-    let mut ops: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
-    for (w, motion) in strips(case, chain, scaling).zip(strip_motions(chain, modes)) {
-        let (z, p, t) = (&motion.zeta, &motion.phi, &motion.theta);
+    let motion = motions(chain, &modes.shapes);
+    let (rows, motion) = (motion.nrows(), motion.as_slice());
+    // Entry `(r, s)` of every operator, summed strip by strip from the root: `sums[r · n_r + s]`.
+    let mut sums = vec![[0.0; OPERATORS]; nr * nr];
+    for (i, w) in strips(case, chain, scaling).enumerate() {
+        let of_mode = |r: usize| -> [f64; 3] { std::array::from_fn(|k| motion[r * rows + 3 * i + k]) };
         for r in 0..nr {
+            let a = of_mode(r);
             for s in 0..nr {
-                for (op, e) in ops.iter_mut().zip(entries(&w, [z[r], p[r], t[r]], [z[s], p[s], t[s]])) {
-                    op[(r, s)] += e;
+                for (sum, e) in sums[r * nr + s].iter_mut().zip(entries(&w, a, of_mode(s))) {
+                    *sum += e;
                 }
             }
         }
     }
+    let ops: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|k| DMatrix::from_fn(nr, nr, |r, s| sums[r * nr + s][k]));
     let [m0, c1, c1c, c1c_squ, k2c] = ops;
     ModalAero {
         mass: m0,

@@ -17,39 +17,26 @@ enum Slot<'a> {
 impl Case {
     /// Every numeric field path this case has, in file order.
     pub fn field_paths(&self) -> Vec<String> {
-        let mut paths: Vec<String> = ["density"].iter().map(|s| s.to_string()).collect();
-        for k in ["semi_span", "chord", "sweep_deg", "edge_velocity_factor", "lift_slope"] {
-            paths.push(format!("wing.{k}"));
-        }
-        const SECTION: [&str; 6] = ["mass", "inertia", "x_cg", "x_ea", "EI", "GJ"];
-        if self.structure.station.is_empty() {
-            paths.extend(SECTION.iter().map(|k| format!("structure.{k}")));
-        }
-        for i in 0..self.structure.station.len() {
-            paths.push(format!("structure.station.{i}.y"));
-            paths.extend(SECTION.iter().map(|k| format!("structure.station.{i}.{k}")));
-        }
-        for i in 0..self.structure.point_mass.len() {
-            for k in ["y", "mass", "inertia", "x"] {
-                paths.push(format!("structure.point_mass.{i}.{k}"));
-            }
-        }
-        for k in ["tst_kappa", "deficiency_a", "deficiency_b"] {
-            paths.push(format!("aero.{k}"));
-        }
-        for k in ["segments", "modes", "damping_ratio"] {
-            paths.push(format!("analysis.{k}"));
-        }
-        paths
+        field_paths(self.structure.station.len(), self.structure.point_mass.len())
     }
 
     fn slot(&mut self, path: &str) -> Result<Slot<'_>, CaseError> {
-        let known = self.field_paths();
-        let unknown_err = || CaseError::UnknownField { field: path.to_owned(), known: known.join(", ") };
-        let parts: Vec<&str> = path.split('.').collect();
+        // The list of known fields depends only on the station and point-mass counts: it is
+        // formatted only for the error, never on the (per-design) success path.
+        let counts = (self.structure.station.len(), self.structure.point_mass.len());
+        let unknown_err = || CaseError::UnknownField { field: path.to_owned(), known: field_paths(counts.0, counts.1).join(", ") };
+        let mut parts = [""; 4];
+        let mut count = 0;
+        for part in path.split('.') {
+            if count == parts.len() {
+                return Err(unknown_err());
+            }
+            parts[count] = part;
+            count += 1;
+        }
         let semi_span = self.wing.semi_span;
-        let uses_stations = !self.structure.station.is_empty();
-        let slot = match parts.as_slice() {
+        let uses_stations = counts.0 > 0;
+        let slot = match &parts[..count] {
             ["density"] => Slot::Real(&mut self.density),
             ["wing", k] => match *k {
                 "semi_span" => Slot::Real(&mut self.wing.semi_span),
@@ -176,4 +163,33 @@ impl Case {
         }
         Ok(())
     }
+}
+
+/// The numeric field paths of a case with `stations` stations and `point_masses` point masses,
+/// in file order ([`Case::field_paths`]).
+fn field_paths(stations: usize, point_masses: usize) -> Vec<String> {
+    let mut paths: Vec<String> = ["density"].iter().map(|s| s.to_string()).collect();
+    for k in ["semi_span", "chord", "sweep_deg", "edge_velocity_factor", "lift_slope"] {
+        paths.push(format!("wing.{k}"));
+    }
+    const SECTION: [&str; 6] = ["mass", "inertia", "x_cg", "x_ea", "EI", "GJ"];
+    if stations == 0 {
+        paths.extend(SECTION.iter().map(|k| format!("structure.{k}")));
+    }
+    for i in 0..stations {
+        paths.push(format!("structure.station.{i}.y"));
+        paths.extend(SECTION.iter().map(|k| format!("structure.station.{i}.{k}")));
+    }
+    for i in 0..point_masses {
+        for k in ["y", "mass", "inertia", "x"] {
+            paths.push(format!("structure.point_mass.{i}.{k}"));
+        }
+    }
+    for k in ["tst_kappa", "deficiency_a", "deficiency_b"] {
+        paths.push(format!("aero.{k}"));
+    }
+    for k in ["segments", "modes", "damping_ratio"] {
+        paths.push(format!("analysis.{k}"));
+    }
+    paths
 }

@@ -1,7 +1,7 @@
 //! Case validation: every value checked against its allowed range, errors naming the field.
 
 use super::speeds::{validate_speeds, MAX_SPEEDS};
-use super::{Case, CaseError, Section, SpanPosition};
+use super::{Case, CaseError, Section, SpanPosition, Station};
 use std::path::PathBuf;
 
 /// Largest segment count accepted (the dense reference path is O(n³)).
@@ -50,13 +50,24 @@ fn chord_fraction(field: &str, v: f64) -> Result<(), CaseError> {
     }
 }
 
-fn section(prefix: &str, s: &Section) -> Result<(), CaseError> {
-    positive(&format!("{prefix}.mass"), s.mass)?;
-    positive(&format!("{prefix}.inertia"), s.inertia)?;
-    chord_fraction(&format!("{prefix}.x_cg"), s.x_cg)?;
-    chord_fraction(&format!("{prefix}.x_ea"), s.x_ea)?;
-    positive(&format!("{prefix}.EI"), s.bending_stiffness)?;
-    positive(&format!("{prefix}.GJ"), s.torsional_stiffness)
+/// `checked`, whose field names are relative to `prefix()`: the full name is formatted only
+/// for an error (cases are validated once per design in a sweep).
+fn under(prefix: impl FnOnce() -> String, checked: Result<(), CaseError>) -> Result<(), CaseError> {
+    checked.map_err(|e| match e {
+        CaseError::Invalid { file, field, value, allowed, line } => {
+            CaseError::Invalid { file, field: format!("{}.{field}", prefix()), value, allowed, line }
+        }
+        other => other,
+    })
+}
+
+fn section(s: &Section) -> Result<(), CaseError> {
+    positive("mass", s.mass)?;
+    positive("inertia", s.inertia)?;
+    chord_fraction("x_cg", s.x_cg)?;
+    chord_fraction("x_ea", s.x_ea)?;
+    positive("EI", s.bending_stiffness)?;
+    positive("GJ", s.torsional_stiffness)
 }
 
 impl Case {
@@ -110,7 +121,7 @@ impl Case {
             if let Some((name, _)) = uniform.iter().find(|(_, v)| v.is_none()) {
                 return Err(invalid(name, "missing", "is required (or give [[structure.station]] rows instead)"));
             }
-            section("structure", &self.section_at(0.0))?;
+            under(|| "structure".into(), section(&self.section_at(0.0)))?;
         } else {
             if let Some((name, v)) = uniform.iter().find(|(_, v)| v.is_some()) {
                 return Err(invalid(name, v.unwrap_or_default(), "not allowed together with [[structure.station]]: give one or the other"));
@@ -120,13 +131,13 @@ impl Case {
             }
             let tol = 1e-9 * span;
             for (i, st) in s.station.iter().enumerate() {
-                let prefix = format!("structure.station.{i}");
-                section(&prefix, &st.section())?;
+                let prefix = || format!("structure.station.{i}");
+                under(prefix, section(&st.section()))?;
                 if !st.y.is_finite() {
-                    return Err(invalid(&format!("{prefix}.y"), st.y, "must be finite"));
+                    return Err(invalid(&format!("{}.y", prefix()), st.y, "must be finite"));
                 }
                 if i > 0 && st.y <= s.station[i - 1].y {
-                    return Err(invalid(&format!("{prefix}.y"), st.y, "stations must be strictly increasing in y"));
+                    return Err(invalid(&format!("{}.y", prefix()), st.y, "stations must be strictly increasing in y"));
                 }
             }
             let first = s.station[0].y;
@@ -140,16 +151,16 @@ impl Case {
             }
         }
         for (i, p) in s.point_mass.iter().enumerate() {
-            let prefix = format!("structure.point_mass.{i}");
+            let prefix = || format!("structure.point_mass.{i}");
             if let SpanPosition::At(y) = p.y {
                 if !(y.is_finite() && (0.0..=span).contains(&y)) {
-                    return Err(invalid(&format!("{prefix}.y"), y, &format!("must be on the span [0, {span}] m or \"tip\"")));
+                    return Err(invalid(&format!("{}.y", prefix()), y, &format!("must be on the span [0, {span}] m or \"tip\"")));
                 }
             }
-            non_negative(&format!("{prefix}.mass"), p.mass)?;
-            non_negative(&format!("{prefix}.inertia"), p.inertia)?;
+            under(prefix, non_negative("mass", p.mass))?;
+            under(prefix, non_negative("inertia", p.inertia))?;
             if let Some(x) = p.x {
-                chord_fraction(&format!("{prefix}.x"), x)?;
+                under(prefix, chord_fraction("x", x))?;
             }
         }
         Ok(())
@@ -160,28 +171,34 @@ impl Case {
     fn validate_conditioning(&self) -> Result<(), CaseError> {
         let s = &self.structure;
         let span = self.wing.semi_span;
-        let sections: Vec<(String, Section)> = if s.station.is_empty() {
-            vec![("structure".to_string(), self.section_at(0.0))]
+        let sections: Vec<Section> = if s.station.is_empty() {
+            vec![self.section_at(0.0)]
         } else {
-            s.station.iter().enumerate().map(|(i, st)| (format!("structure.station.{i}"), st.section())).collect()
+            s.station.iter().map(Station::section).collect()
         };
-        let mut values: Vec<(f64, String, f64)> = Vec::new();
-        for (prefix, sec) in &sections {
-            values.push((sec.bending_stiffness / (sec.mass * span.powi(4)), format!("{prefix}.EI"), sec.bending_stiffness));
-            values.push((sec.torsional_stiffness / (sec.inertia * span.powi(2)), format!("{prefix}.GJ"), sec.torsional_stiffness));
+        // The field of section `i`'s stiffness, named only for the error.
+        let field = |i: usize, stiffness: &str| match s.station.is_empty() {
+            true => format!("structure.{stiffness}"),
+            false => format!("structure.station.{i}.{stiffness}"),
+        };
+        // (stiffness/inertia, section, "EI" or "GJ", stiffness)
+        let mut values: Vec<(f64, usize, &str, f64)> = Vec::with_capacity(2 * sections.len());
+        for (i, sec) in sections.iter().enumerate() {
+            values.push((sec.bending_stiffness / (sec.mass * span.powi(4)), i, "EI", sec.bending_stiffness));
+            values.push((sec.torsional_stiffness / (sec.inertia * span.powi(2)), i, "GJ", sec.torsional_stiffness));
         }
-        let by_value = |a: &&(f64, String, f64), b: &&(f64, String, f64)| a.0.total_cmp(&b.0);
+        let by_value = |a: &&(f64, usize, &str, f64), b: &&(f64, usize, &str, f64)| a.0.total_cmp(&b.0);
         if let (Some(low), Some(high)) = (values.iter().min_by(by_value), values.iter().max_by(by_value)) {
             let ratio = high.0 / low.0;
             if !(ratio.is_finite() && ratio <= MAX_STIFFNESS_RATIO) {
-                return Err(invalid(&low.1, format!("{:e}", low.2), &format!(
+                return Err(invalid(&field(low.1, low.2), format!("{:e}", low.3), &format!(
                     "makes the chain ill-conditioned: its stiffness/inertia {:.3e} (EI/(mass·l⁴) or GJ/(inertia·l²), l = wing.semi_span = {span:e} m) is {ratio:.1e} times below {}'s {:.3e}, beyond the {MAX_STIFFNESS_RATIO:e} that f64 eigen solutions resolve (check the units)",
-                    low.0, high.1, high.0
+                    low.0, field(high.1, high.2), high.0
                 )));
             }
         }
-        let lightest = sections.iter().map(|(_, sec)| sec.mass).fold(f64::INFINITY, f64::min) * span;
-        let least_inertia = sections.iter().map(|(_, sec)| sec.inertia).fold(f64::INFINITY, f64::min) * span;
+        let lightest = sections.iter().map(|sec| sec.mass).fold(f64::INFINITY, f64::min) * span;
+        let least_inertia = sections.iter().map(|sec| sec.inertia).fold(f64::INFINITY, f64::min) * span;
         for (i, p) in s.point_mass.iter().enumerate() {
             for (name, value, wing) in [("mass", p.mass, lightest), ("inertia", p.inertia, least_inertia)] {
                 if value / wing > MAX_POINT_MASS_RATIO {

@@ -111,38 +111,57 @@ impl ModalModel {
         let size = self.state_size(flow);
         let mut a = DMatrix::zeros(size, size);
         a.view_mut((0, n), (n, n)).fill_with_identity();
-        let (stiffness, damping) = match flow {
-            Flow::Squ => (
-                self.steady_stiffness(u),
-                &self.structure.damping - (&self.aero.damping + &self.aero.circulatory_damping_squ) * u,
-            ),
+        let (ks, cs) = (&self.structure.stiffness, &self.structure.damping);
+        let (k2c, c1c, c1) = (&self.aero.circulatory_stiffness, &self.aero.circulatory_damping, &self.aero.damping);
+        // Each block is `±minv · bracket`, the bracket formed element by element in one reused
+        // buffer with the operations, in the order, of its matrix expression, and multiplied
+        // by nalgebra's product straight into `a`: every entry rounds as the expression does.
+        let neg_minv = -minv;
+        let mut bracket = DMatrix::zeros(n, n);
+        let put = |a: &mut DMatrix<f64>, col: usize, m: &DMatrix<f64>, bracket: &DMatrix<f64>| {
+            a.view_mut((n, col), (n, n)).gemm(1.0, m, bracket, 0.0);
+        };
+        match flow {
+            Flow::Squ => {
+                let squ = &self.aero.circulatory_damping_squ;
+                for ((b, &k), &k2) in bracket.iter_mut().zip(ks.iter()).zip(k2c.iter()) {
+                    *b = k - k2 * (u * u);
+                }
+                put(&mut a, 0, &neg_minv, &bracket);
+                for (((b, &c), &d), &d_squ) in bracket.iter_mut().zip(cs.iter()).zip(c1.iter()).zip(squ.iter()) {
+                    *b = c - (d + d_squ) * u;
+                }
+                put(&mut a, n, &neg_minv, &bracket);
+            }
             Flow::Unsteady => {
                 let ld = &self.aero.lift_deficiency;
                 let a0 = ld.steady_part();
                 let lag_rate = 2.0 * u / self.aero.reference_chord_m;
                 let sum_ab: f64 = ld.weights.iter().zip(&ld.poles).map(|(a, b)| a * b).sum();
-                let k = &self.structure.stiffness
-                    - &self.aero.circulatory_stiffness * (a0 * u * u)
-                    - &self.aero.circulatory_damping * (sum_ab * lag_rate * u);
-                let c = &self.structure.damping
-                    - &self.aero.damping * u
-                    - &self.aero.circulatory_damping * (a0 * u);
                 for (j, (aj, bj)) in ld.weights.iter().zip(&ld.poles).enumerate() {
                     let col = (2 + j) * n;
-                    let coupling = (&self.aero.circulatory_stiffness * (u * u)
-                        - &self.aero.circulatory_damping * (lag_rate * bj * u))
-                        * (aj * bj);
-                    a.view_mut((n, col), (n, n)).copy_from(&(minv * coupling));
+                    // (K_2^c U² − C_1^c (2U/c_r) B_j U) A_j B_j
+                    for ((b, &k2), &d) in bracket.iter_mut().zip(k2c.iter()).zip(c1c.iter()) {
+                        *b = (k2 * (u * u) - d * (lag_rate * bj * u)) * (aj * bj);
+                    }
+                    put(&mut a, col, minv, &bracket);
                     for i in 0..n {
                         a[(col + i, i)] = lag_rate;
                         a[(col + i, col + i)] = -lag_rate * bj;
                     }
                 }
-                (k, c)
+                // K_s − a₀ U² K_2^c − Σ_AB (2U/c_r) U C_1^c
+                for (((b, &k), &k2), &d) in bracket.iter_mut().zip(ks.iter()).zip(k2c.iter()).zip(c1c.iter()) {
+                    *b = k - k2 * (a0 * u * u) - d * (sum_ab * lag_rate * u);
+                }
+                put(&mut a, 0, &neg_minv, &bracket);
+                // C_s − U C_1 − a₀ U C_1^c
+                for (((b, &c), &d), &dc) in bracket.iter_mut().zip(cs.iter()).zip(c1.iter()).zip(c1c.iter()) {
+                    *b = c - d * u - dc * (a0 * u);
+                }
+                put(&mut a, n, &neg_minv, &bracket);
             }
-        };
-        a.view_mut((n, 0), (n, n)).copy_from(&(-minv * stiffness));
-        a.view_mut((n, n), (n, n)).copy_from(&(-minv * damping));
+        }
         a
     }
 }

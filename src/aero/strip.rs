@@ -47,16 +47,33 @@ fn strips<'a>(case: &'a Case, chain: &'a BarChain, scaling: &'a Scaling) -> impl
 /// the motion `a = (ζ, φ, θ)` of mode `r` (the virtual work) and `b` of mode `s`: bilinear in
 /// `a` and `b`.
 fn entries(w: &Strip, a: [f64; 3], b: [f64; 3]) -> [f64; OPERATORS] {
-    let ([zr, _, tr], [zs, ps, ts]) = (a, b);
-    let (l, apparent, lift_gain, cos, tan) = (w.l, w.apparent, w.lift_gain, w.cos, w.tan);
-    let (x_mc, x_cp) = (w.x_mc, w.x_cp);
+    entries_of(w, a, &motion_terms(w, b))
+}
+
+/// The factors of [`entries`] that depend on the motion `b = (ζ, φ, θ)` of mode `s` alone
+/// (formed once per strip and mode).
+fn motion_terms(w: &Strip, [zs, ps, ts]: [f64; 3]) -> [f64; 6] {
+    let (x_mc, x_cp, tan) = (w.x_mc, w.x_cp, w.tan);
+    [
+        -zs + x_mc * ts,
+        x_mc * zs - (x_mc * x_mc + w.semichord * w.semichord / 8.0) * ts,
+        ts - tan * ps,
+        -x_cp * ts + x_mc * tan * ps,
+        -zs + x_cp * ts,
+        -zs,
+    ]
+}
+
+/// [`entries`] for the motion `a` of mode `r` and the [`motion_terms`] `t` of mode `s`.
+fn entries_of(w: &Strip, [zr, _, tr]: [f64; 3], t: &[f64; 6]) -> [f64; OPERATORS] {
+    let (l, apparent, lift_gain, cos) = (w.l, w.apparent, w.lift_gain, w.cos);
     let force_shape = zr - w.x_ac * tr; // lift at the AC, virtual work on mode r
     [
-        l * apparent * (zr * (-zs + x_mc * ts) + tr * (x_mc * zs - (x_mc * x_mc + w.semichord * w.semichord / 8.0) * ts)),
-        l * apparent * cos * (zr * (ts - tan * ps) + tr * (-x_cp * ts + x_mc * tan * ps)),
-        l * lift_gain * cos * force_shape * (-zs + x_cp * ts),
-        l * lift_gain * cos * force_shape * (-zs),
-        l * lift_gain * cos * cos * force_shape * (ts - tan * ps),
+        l * apparent * (zr * t[0] + tr * t[1]),
+        l * apparent * cos * (zr * t[2] + tr * t[3]),
+        l * lift_gain * cos * force_shape * t[4],
+        l * lift_gain * cos * force_shape * t[5],
+        l * lift_gain * cos * cos * force_shape * t[2],
     ]
 }
 
@@ -74,12 +91,16 @@ pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scalin
     let (rows, motion) = (motion.nrows(), motion.as_slice());
     // Entry `(r, s)` of every operator, summed strip by strip from the root: `sums[r · n_r + s]`.
     let mut sums = vec![[0.0; OPERATORS]; nr * nr];
+    let mut terms = vec![[0.0; 6]; nr];
     for (i, w) in strips(case, chain, scaling).enumerate() {
         let of_mode = |r: usize| -> [f64; 3] { std::array::from_fn(|k| motion[r * rows + 3 * i + k]) };
-        for r in 0..nr {
+        for (s, t) in terms.iter_mut().enumerate() {
+            *t = motion_terms(&w, of_mode(s));
+        }
+        for (r, row) in sums.chunks_exact_mut(nr).enumerate() {
             let a = of_mode(r);
-            for s in 0..nr {
-                for (sum, e) in sums[r * nr + s].iter_mut().zip(entries(&w, a, of_mode(s))) {
+            for (sum, t) in row.iter_mut().zip(&terms) {
+                for (sum, e) in sum.iter_mut().zip(entries_of(&w, a, t)) {
                     *sum += e;
                 }
             }

@@ -124,11 +124,11 @@ impl ModalModel {
         match flow {
             Flow::Squ => {
                 let squ = &self.aero.circulatory_damping_squ;
-                for ((b, &k), &k2) in bracket.iter_mut().zip(ks.iter()).zip(k2c.iter()) {
+                for ((b, &k), &k2) in bracket.as_mut_slice().iter_mut().zip(ks.as_slice()).zip(k2c.as_slice()) {
                     *b = k - k2 * (u * u);
                 }
                 put(&mut a, 0, &neg_minv, &bracket);
-                for (((b, &c), &d), &d_squ) in bracket.iter_mut().zip(cs.iter()).zip(c1.iter()).zip(squ.iter()) {
+                for (((b, &c), &d), &d_squ) in bracket.as_mut_slice().iter_mut().zip(cs.as_slice()).zip(c1.as_slice()).zip(squ.as_slice()) {
                     *b = c - (d + d_squ) * u;
                 }
                 put(&mut a, n, &neg_minv, &bracket);
@@ -141,7 +141,7 @@ impl ModalModel {
                 for (j, (aj, bj)) in ld.weights.iter().zip(&ld.poles).enumerate() {
                     let col = (2 + j) * n;
                     // (K_2^c U² − C_1^c (2U/c_r) B_j U) A_j B_j
-                    for ((b, &k2), &d) in bracket.iter_mut().zip(k2c.iter()).zip(c1c.iter()) {
+                    for ((b, &k2), &d) in bracket.as_mut_slice().iter_mut().zip(k2c.as_slice()).zip(c1c.as_slice()) {
                         *b = (k2 * (u * u) - d * (lag_rate * bj * u)) * (aj * bj);
                     }
                     put(&mut a, col, minv, &bracket);
@@ -151,12 +151,12 @@ impl ModalModel {
                     }
                 }
                 // K_s − a₀ U² K_2^c − Σ_AB (2U/c_r) U C_1^c
-                for (((b, &k), &k2), &d) in bracket.iter_mut().zip(ks.iter()).zip(k2c.iter()).zip(c1c.iter()) {
+                for (((b, &k), &k2), &d) in bracket.as_mut_slice().iter_mut().zip(ks.as_slice()).zip(k2c.as_slice()).zip(c1c.as_slice()) {
                     *b = k - k2 * (a0 * u * u) - d * (sum_ab * lag_rate * u);
                 }
                 put(&mut a, 0, &neg_minv, &bracket);
                 // C_s − U C_1 − a₀ U C_1^c
-                for (((b, &c), &d), &dc) in bracket.iter_mut().zip(cs.iter()).zip(c1.iter()).zip(c1c.iter()) {
+                for (((b, &c), &d), &dc) in bracket.as_mut_slice().iter_mut().zip(cs.as_slice()).zip(c1.as_slice()).zip(c1c.as_slice()) {
                     *b = c - d * u - dc * (a0 * u);
                 }
                 put(&mut a, n, &neg_minv, &bracket);

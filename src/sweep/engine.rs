@@ -327,8 +327,8 @@ fn design_error(index: usize, e: crate::Error) -> SweepError {
 /// The case of design `index`: the base case with the design's overrides, validated.
 pub fn design_case(base: &Case, designs: &Designs, index: usize) -> Result<Case, SweepError> {
     let mut case = base.clone();
-    for (field, value) in designs.overrides(index)? {
-        case.set(&field, value).map_err(|e| design_error(index, e.into()))?;
+    for (field, value) in designs.columns().iter().zip(designs.values(index)?) {
+        case.set(field, value).map_err(|e| design_error(index, e.into()))?;
     }
     case.validate().map_err(|e| design_error(index, e.into()))?;
     Ok(case)

@@ -235,20 +235,26 @@ impl ScaledModel {
         assert_eq!(out.len(), size * size, "state buffer length");
         let (u, u2) = (speed_m_s, speed_m_s * speed_m_s);
         out.fill(0.0);
+        // The blocks are column-major: entry (i, j) at j·n + i.
+        let (p0, p2) = (self.displacement_u0.as_slice(), self.displacement_u2.as_slice());
+        let (v0, v1) = (self.velocity_u0.as_slice(), self.velocity_u1.as_slice());
         for i in 0..n {
             out[i * size + n + i] = 1.0;
-            let row = (n + i) * size;
+            let row = &mut out[(n + i) * size..][..size];
             for j in 0..n {
-                out[row + j] = self.displacement_u0[(i, j)] + u2 * self.displacement_u2[(i, j)];
-                out[row + n + j] = self.velocity_u0[(i, j)] + u * self.velocity_u1[(i, j)];
+                let k = j * n + i;
+                row[j] = p0[k] + u2 * p2[k];
+                row[n + j] = v0[k] + u * v1[k];
             }
         }
         let lag = u * self.lag_rate_per_speed;
         for (p, (coupling, b)) in self.lag_coupling_u2.iter().zip(&self.pole_positions).enumerate() {
             let col = (2 + p) * n;
+            let coupling = coupling.as_slice();
             for i in 0..n {
-                for j in 0..n {
-                    out[(n + i) * size + col + j] = u2 * coupling[(i, j)];
+                let row = &mut out[(n + i) * size + col..][..n];
+                for (j, entry) in row.iter_mut().enumerate() {
+                    *entry = u2 * coupling[j * n + i];
                 }
                 out[(col + i) * size + i] = lag;
                 out[(col + i) * size + col + i] = -lag * b;

@@ -18,6 +18,7 @@ use crate::wing::{modal_model, WingModel};
 use crate::structure::{BarChain, ModeSolver, Modes};
 use rayon::prelude::*;
 use super::cache::BoundedCache;
+use super::keys::{scaling_key, structure_key};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -39,8 +40,8 @@ pub struct Evaluator<'a> {
     core_speeds: Vec<f64>,
     check_every: Option<usize>,
     gradients: Vec<Parameter>,
-    modes: BoundedCache<String, Structure>,
-    scalings: BoundedCache<String, Scaling>,
+    modes: BoundedCache<Vec<u64>, Structure>,
+    scalings: BoundedCache<Vec<u64>, Scaling>,
     /// Where the time went.
     pub times: PhaseTimes,
 }
@@ -141,11 +142,7 @@ impl<'a> Evaluator<'a> {
 
     fn structure(&self, case: &Case) -> Result<Arc<Structure>, crate::Error> {
         let torsion_sweep = if case.wing.sweep_root == SweepRoot::Streamwise { case.wing.sweep_deg } else { 0.0 };
-        let key = format!(
-            "{:?}|{}|{}|{torsion_sweep}|{}|{}",
-            case.structure, case.wing.semi_span, case.wing.chord, case.analysis.segments, case.analysis.modes
-        );
-        self.modes.get_or_try_insert(key, || {
+        self.modes.get_or_try_insert(structure_key(case, torsion_sweep), || {
             let chain = BarChain::from_case(case, case.analysis.segments);
             let modes = Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?;
             Ok((chain, modes))
@@ -153,9 +150,10 @@ impl<'a> Evaluator<'a> {
     }
 
     fn scaling(&self, case: &Case, chain: &BarChain) -> Result<Arc<Scaling>, crate::Error> {
-        let key = format!("{:?}|{:?}|{:?}|{}", case.wing, case.aero, self.theory, chain.len());
-        let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
-        self.scalings.get_or_try_insert(key, || Ok(Scaling::for_case(case, self.theory, &y_mid)?))
+        self.scalings.get_or_try_insert(scaling_key(case, self.theory, chain.len()), || {
+            let y_mid: Vec<f64> = chain.segments.iter().map(|s| s.y_mid).collect();
+            Ok(Scaling::for_case(case, self.theory, &y_mid)?)
+        })
     }
 
     /// Screens `models` on the sweep's speeds with `screener`, counting the time and the

@@ -15,6 +15,7 @@ pub mod dataset;
 pub mod design_set;
 pub(crate) mod designs;
 pub mod engine;
+mod keys;
 pub mod manifest;
 pub mod merge;
 pub mod run;

@@ -94,3 +94,71 @@ pub(super) fn scaling_key(case: &Case, theory: StripTheory, strips: usize) -> Ve
     key.optional(*deficiency_b);
     key.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CASE: &str = r#"
+name = "tapered, with a store"
+density = 1.225
+[wing]
+semi_span = 6.0
+chord = 1.8
+sweep_deg = 10.0
+edge_velocity_factor = 1.1
+[[structure.station]]
+y = 0.0
+mass = 36.0
+inertia = 7.5
+x_cg = 0.43
+x_ea = 0.33
+EI = 9.8e6
+GJ = 9.9e5
+[[structure.station]]
+y = 6.0
+mass = 30.0
+inertia = 6.0
+x_cg = 0.42
+x_ea = 0.34
+EI = 8.0e6
+GJ = 8.0e5
+[[structure.point_mass]]
+y = 3.0
+mass = 10.0
+inertia = 1.0
+x = 0.3
+[analysis]
+segments = 20
+modes = 3
+"#;
+
+    /// Whether changing `field` may change the bar chain and modes, or the 3-D scaling: the
+    /// structure, span, chord and discretisation; the planform, aero options and strips.
+    fn depends(field: &str) -> (bool, bool) {
+        let structural = field.starts_with("structure.") || ["wing.semi_span", "wing.chord", "analysis.segments", "analysis.modes"].contains(&field);
+        (structural, field.starts_with("wing.") || field.starts_with("aero.") || field == "analysis.segments")
+    }
+
+    #[test]
+    fn a_key_changes_with_every_field_its_value_depends_on_and_with_no_other() {
+        let case = Case::parse(CASE, "inline.toml".as_ref()).unwrap();
+        let keys = |c: &Case, sweep_root: SweepRoot| {
+            let torsion = if sweep_root == SweepRoot::Streamwise { c.wing.sweep_deg } else { 0.0 };
+            (structure_key(c, torsion), scaling_key(c, StripTheory::Tst, c.analysis.segments))
+        };
+        let (structure, scaling) = keys(&case, SweepRoot::Rotated);
+        for field in case.field_paths() {
+            let mut changed = case.clone();
+            let value = changed.get(&field).unwrap_or(1.5);
+            changed.set(&field, if field.starts_with("analysis.") && field != "analysis.damping_ratio" { value + 1.0 } else { value * 0.9 + 0.01 }).unwrap();
+            let (s, k) = keys(&changed, SweepRoot::Rotated);
+            assert_eq!((s != structure, k != scaling), depends(&field), "{field}");
+        }
+        let mut streamwise = case.clone();
+        streamwise.wing.sweep_root = SweepRoot::Streamwise;
+        let (s, k) = keys(&streamwise, SweepRoot::Streamwise);
+        assert!(s != structure && k != scaling, "a streamwise root's sweep acts on torsion");
+        assert_eq!(keys(&case.clone(), SweepRoot::Rotated), (structure, scaling), "equal cases, equal keys");
+    }
+}

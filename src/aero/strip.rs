@@ -91,14 +91,14 @@ pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scalin
     let (rows, motion) = (motion.nrows(), motion.as_slice());
     // Entry `(r, s)` of every operator, summed strip by strip from the root: `sums[r · n_r + s]`.
     let mut sums = vec![[0.0; OPERATORS]; nr * nr];
-    let mut terms = vec![[0.0; 6]; nr];
+    // The strip's motion in every mode, and their `motion_terms`.
+    let (mut strip, mut terms) = (vec![[0.0; 3]; nr], vec![[0.0; 6]; nr]);
     for (i, w) in strips(case, chain, scaling).enumerate() {
-        let of_mode = |r: usize| -> [f64; 3] { std::array::from_fn(|k| motion[r * rows + 3 * i + k]) };
-        for (s, t) in terms.iter_mut().enumerate() {
-            *t = motion_terms(&w, of_mode(s));
+        for (r, (a, t)) in strip.iter_mut().zip(&mut terms).enumerate() {
+            *a = std::array::from_fn(|k| motion[r * rows + 3 * i + k]);
+            *t = motion_terms(&w, *a);
         }
-        for (r, row) in sums.chunks_exact_mut(nr).enumerate() {
-            let a = of_mode(r);
+        for (row, &a) in sums.chunks_exact_mut(nr).zip(&strip) {
             for (sum, t) in row.iter_mut().zip(&terms) {
                 for (sum, e) in sum.iter_mut().zip(entries_of(&w, a, t)) {
                     *sum += e;
@@ -144,12 +144,12 @@ pub(crate) fn strip_coefficients(case: &Case, chain: &BarChain, scaling: &Scalin
 pub(crate) fn motions(chain: &BarChain, shapes: &DMatrix<f64>) -> DMatrix<f64> {
     let n = chain.len();
     let mut out = DMatrix::zeros(3 * n, shapes.ncols());
-    for (r, column) in shapes.column_iter().enumerate() {
-        let column = column.as_slice();
-        for (i, zeta) in chain.midpoint_deflection(&column[..n]).into_iter().enumerate() {
-            out[(3 * i, r)] = zeta;
-            out[(3 * i + 1, r)] = column[i];
-            out[(3 * i + 2, r)] = column[n + i];
+    let columns = shapes.as_slice().chunks_exact(shapes.nrows());
+    for (column, motion) in columns.zip(out.as_mut_slice().chunks_exact_mut(3 * n)) {
+        let (phi, theta) = (&column[..n], &column[n..2 * n]);
+        let zeta = chain.midpoint_deflection(phi);
+        for (((m, z), &p), &t) in motion.chunks_exact_mut(3).zip(zeta).zip(phi).zip(theta) {
+            m.copy_from_slice(&[z, p, t]);
         }
     }
     out

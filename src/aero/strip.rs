@@ -8,27 +8,6 @@ use crate::structure::{BarChain, Modes};
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
-/// Modal displacements of one strip: `(ζ_i, φ_i, θ_i)` for every retained mode.
-struct StripMotion {
-    zeta: Vec<f64>,
-    phi: Vec<f64>,
-    theta: Vec<f64>,
-}
-
-fn strip_motions(chain: &BarChain, modes: &Modes) -> Vec<StripMotion> {
-    let n = chain.len();
-    let nr = modes.omega.len();
-    let zetas: Vec<Vec<f64>> =
-        (0..nr).map(|r| chain.midpoint_deflection(&modes.shapes.column(r).as_slice()[..n])).collect();
-    (0..n)
-        .map(|i| StripMotion {
-            zeta: (0..nr).map(|r| zetas[r][i]).collect(),
-            phi: (0..nr).map(|r| modes.shapes[(i, r)]).collect(),
-            theta: (0..nr).map(|r| modes.shapes[(n + i, r)]).collect(),
-        })
-        .collect()
-}
-
 /// What one strip's airload is made of (§A2): width `l`, semichord `b`, the offsets from the
 /// elastic axis `x_AC`, `x_MC`, `x_CP` (§C), `πρb²`, `κρbC̄_lα` and the sweep's `cos Λ`, `tan Λ`.
 struct Strip {
@@ -68,16 +47,33 @@ fn strips<'a>(case: &'a Case, chain: &'a BarChain, scaling: &'a Scaling) -> impl
 /// the motion `a = (ζ, φ, θ)` of mode `r` (the virtual work) and `b` of mode `s`: bilinear in
 /// `a` and `b`.
 fn entries(w: &Strip, a: [f64; 3], b: [f64; 3]) -> [f64; OPERATORS] {
-    let ([zr, _, tr], [zs, ps, ts]) = (a, b);
-    let (l, apparent, lift_gain, cos, tan) = (w.l, w.apparent, w.lift_gain, w.cos, w.tan);
-    let (x_mc, x_cp) = (w.x_mc, w.x_cp);
+    entries_of(w, a, &motion_terms(w, b))
+}
+
+/// The factors of [`entries`] that depend on the motion `b = (ζ, φ, θ)` of mode `s` alone
+/// (formed once per strip and mode).
+fn motion_terms(w: &Strip, [zs, ps, ts]: [f64; 3]) -> [f64; 6] {
+    let (x_mc, x_cp, tan) = (w.x_mc, w.x_cp, w.tan);
+    [
+        -zs + x_mc * ts,
+        x_mc * zs - (x_mc * x_mc + w.semichord * w.semichord / 8.0) * ts,
+        ts - tan * ps,
+        -x_cp * ts + x_mc * tan * ps,
+        -zs + x_cp * ts,
+        -zs,
+    ]
+}
+
+/// [`entries`] for the motion `a` of mode `r` and the [`motion_terms`] `t` of mode `s`.
+fn entries_of(w: &Strip, [zr, _, tr]: [f64; 3], t: &[f64; 6]) -> [f64; OPERATORS] {
+    let (l, apparent, lift_gain, cos) = (w.l, w.apparent, w.lift_gain, w.cos);
     let force_shape = zr - w.x_ac * tr; // lift at the AC, virtual work on mode r
     [
-        l * apparent * (zr * (-zs + x_mc * ts) + tr * (x_mc * zs - (x_mc * x_mc + w.semichord * w.semichord / 8.0) * ts)),
-        l * apparent * cos * (zr * (ts - tan * ps) + tr * (-x_cp * ts + x_mc * tan * ps)),
-        l * lift_gain * cos * force_shape * (-zs + x_cp * ts),
-        l * lift_gain * cos * force_shape * (-zs),
-        l * lift_gain * cos * cos * force_shape * (ts - tan * ps),
+        l * apparent * (zr * t[0] + tr * t[1]),
+        l * apparent * cos * (zr * t[2] + tr * t[3]),
+        l * lift_gain * cos * force_shape * t[4],
+        l * lift_gain * cos * force_shape * t[5],
+        l * lift_gain * cos * cos * force_shape * t[2],
     ]
 }
 
@@ -91,17 +87,26 @@ fn entries(w: &Strip, a: [f64; 3], b: [f64; 3]) -> [f64; OPERATORS] {
 ///   giving `U² K_2^c` and `U C_1^c` (and `C_1^c` without `x_CP θ̇` for SQU, §A5).
 pub fn modal_aero(case: &Case, chain: &BarChain, modes: &Modes, scaling: &Scaling) -> ModalAero {
     let nr = modes.omega.len();
-    let mut ops: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|_| DMatrix::zeros(nr, nr));
-    for (w, motion) in strips(case, chain, scaling).zip(strip_motions(chain, modes)) {
-        let (z, p, t) = (&motion.zeta, &motion.phi, &motion.theta);
-        for r in 0..nr {
-            for s in 0..nr {
-                for (op, e) in ops.iter_mut().zip(entries(&w, [z[r], p[r], t[r]], [z[s], p[s], t[s]])) {
-                    op[(r, s)] += e;
+    let motion = motions(chain, &modes.shapes);
+    let (rows, motion) = (motion.nrows(), motion.as_slice());
+    // Entry `(r, s)` of every operator, summed strip by strip from the root: `sums[r · n_r + s]`.
+    let mut sums = vec![[0.0; OPERATORS]; nr * nr];
+    // The strip's motion in every mode, and their `motion_terms`.
+    let (mut strip, mut terms) = (vec![[0.0; 3]; nr], vec![[0.0; 6]; nr]);
+    for (i, w) in strips(case, chain, scaling).enumerate() {
+        for (r, (a, t)) in strip.iter_mut().zip(&mut terms).enumerate() {
+            *a = std::array::from_fn(|k| motion[r * rows + 3 * i + k]);
+            *t = motion_terms(&w, *a);
+        }
+        for (row, &a) in sums.chunks_exact_mut(nr).zip(&strip) {
+            for (sum, t) in row.iter_mut().zip(&terms) {
+                for (sum, e) in sum.iter_mut().zip(entries_of(&w, a, t)) {
+                    *sum += e;
                 }
             }
         }
     }
+    let ops: [DMatrix<f64>; OPERATORS] = std::array::from_fn(|k| DMatrix::from_fn(nr, nr, |r, s| sums[r * nr + s][k]));
     let [m0, c1, c1c, c1c_squ, k2c] = ops;
     ModalAero {
         mass: m0,
@@ -139,12 +144,12 @@ pub(crate) fn strip_coefficients(case: &Case, chain: &BarChain, scaling: &Scalin
 pub(crate) fn motions(chain: &BarChain, shapes: &DMatrix<f64>) -> DMatrix<f64> {
     let n = chain.len();
     let mut out = DMatrix::zeros(3 * n, shapes.ncols());
-    for (r, column) in shapes.column_iter().enumerate() {
-        let column = column.as_slice();
-        for (i, zeta) in chain.midpoint_deflection(&column[..n]).into_iter().enumerate() {
-            out[(3 * i, r)] = zeta;
-            out[(3 * i + 1, r)] = column[i];
-            out[(3 * i + 2, r)] = column[n + i];
+    let columns = shapes.as_slice().chunks_exact(shapes.nrows());
+    for (column, motion) in columns.zip(out.as_mut_slice().chunks_exact_mut(3 * n)) {
+        let (phi, theta) = (&column[..n], &column[n..2 * n]);
+        let zeta = chain.midpoint_deflection(phi);
+        for (((m, z), &p), &t) in motion.chunks_exact_mut(3).zip(zeta).zip(phi).zip(theta) {
+            m.copy_from_slice(&[z, p, t]);
         }
     }
     out

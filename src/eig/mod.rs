@@ -28,6 +28,7 @@ mod complex_qr;
 mod francis;
 mod hessenberg;
 mod lu;
+mod rows;
 mod shift_invert;
 mod vector;
 

@@ -51,92 +51,131 @@ pub(crate) fn francis_eigenvalues<const N: usize>(
 /// The QR iteration on `h` (order `n`; `wr`, `wi` of length `n`).
 #[inline(always)]
 fn qr<R: Rows + ?Sized>(h: &mut R, n: usize, wr: &mut [f64], wi: &mut [f64], max_sweeps: usize) -> Result<usize, EigError> {
-    let eps = f64::EPSILON;
-    let mut anorm = 0.0;
-    for i in 0..n {
-        for j in i.saturating_sub(1)..n {
-            anorm += h.at(i, j).abs();
-        }
+    let mut state = Sweeps::new(h, n, max_sweeps);
+    while let Some(bulge) = state.next(h, wr, wi)? {
+        chase(h, bulge, state.hi);
     }
-    // `hi` is one past the bottom of the active window (`nn = hi − 1`).
-    let mut hi = n;
-    // Accumulated exceptional shift, added back to every root.
-    let mut t = 0.0;
-    // Sweeps since the last deflation, and in total.
-    let mut its = 0usize;
-    let mut sweeps = 0usize;
-    while hi > 0 {
-        let nn = hi - 1;
-        // 1. Deflation: find the top `l` of the unreduced bottom block (`below` = |h[l][l]|,
-        //    carried up the diagonal).
-        let mut l = nn;
-        let mut below = h.at(nn, nn).abs();
-        while l > 0 {
-            let above = h.at(l - 1, l - 1).abs();
-            let mut s = above + below;
-            if s == 0.0 {
-                s = anorm;
+    Ok(state.sweeps)
+}
+
+/// The QR iteration between two sweeps (so that [`super::pair`] can interleave two of them).
+pub(super) struct Sweeps {
+    /// `Σ |h[i][j]|` over the Hessenberg band, the deflation test's fallback scale.
+    anorm: f64,
+    /// One past the bottom of the active window (`nn = hi − 1`).
+    pub(super) hi: usize,
+    /// Accumulated exceptional shift, added back to every root.
+    t: f64,
+    /// Sweeps since the last deflation, and in total.
+    its: usize,
+    sweeps: usize,
+    max_sweeps: usize,
+}
+
+/// The next sweep's window top `l`, bulge start `m` and first column there.
+#[derive(Clone, Copy)]
+pub(super) struct Bulge {
+    pub(super) l: usize,
+    pub(super) m: usize,
+    pub(super) first: [f64; 3],
+}
+
+impl Sweeps {
+    /// The iteration's start on the Hessenberg `h` of order `n`.
+    #[inline(always)]
+    pub(super) fn new<R: Rows + ?Sized>(h: &R, n: usize, max_sweeps: usize) -> Sweeps {
+        let mut anorm = 0.0;
+        for i in 0..n {
+            for j in i.saturating_sub(1)..n {
+                anorm += h.at(i, j).abs();
             }
-            let sub = h.at_mut(l, l - 1);
-            if sub.abs() <= eps * s {
-                *sub = 0.0;
-                break;
+        }
+        Sweeps { anorm, hi: n, t: 0.0, its: 0, sweeps: 0, max_sweeps }
+    }
+
+    /// Sweeps used so far.
+    pub(super) fn sweeps(&self) -> usize {
+        self.sweeps
+    }
+
+    /// Deflates (writing the roots found) up to the next sweep and sets its shifts: that sweep's
+    /// bulge, or `None` once every root is found.
+    #[inline(always)]
+    pub(super) fn next<R: Rows + ?Sized>(&mut self, h: &mut R, wr: &mut [f64], wi: &mut [f64]) -> Result<Option<Bulge>, EigError> {
+        let eps = f64::EPSILON;
+        while self.hi > 0 {
+            let nn = self.hi - 1;
+            // 1. Deflation: find the top `l` of the unreduced bottom block (`below` = |h[l][l]|,
+            //    carried up the diagonal).
+            let mut l = nn;
+            let mut below = h.at(nn, nn).abs();
+            while l > 0 {
+                let above = h.at(l - 1, l - 1).abs();
+                let mut s = above + below;
+                if s == 0.0 {
+                    s = self.anorm;
+                }
+                let sub = h.at_mut(l, l - 1);
+                if sub.abs() <= eps * s {
+                    *sub = 0.0;
+                    break;
+                }
+                below = above;
+                l -= 1;
             }
-            below = above;
-            l -= 1;
-        }
-        let mut x = h.at(nn, nn);
-        if l == nn {
-            wr[nn] = x + t;
-            wi[nn] = 0.0;
-            hi -= 1;
-            its = 0;
-            continue;
-        }
-        let mut y = h.at(nn - 1, nn - 1);
-        let mut w = h.at(nn, nn - 1) * h.at(nn - 1, nn);
-        if l + 1 == nn {
-            // Bottom 2×2 block: eigenvalues of [[y, ·], [·, x]] with off-diagonal product w.
-            let p = 0.5 * (y - x);
-            let q = p * p + w;
-            let z = q.abs().sqrt();
-            x += t;
-            if q >= 0.0 {
-                let z = p + sign(z, p);
-                wr[nn - 1] = x + z;
-                wr[nn] = if z != 0.0 { x - w / z } else { x + z };
-                wi[nn - 1] = 0.0;
+            let mut x = h.at(nn, nn);
+            if l == nn {
+                wr[nn] = x + self.t;
                 wi[nn] = 0.0;
-            } else {
-                wr[nn - 1] = x + p;
-                wr[nn] = x + p;
-                wi[nn - 1] = z;
-                wi[nn] = -z;
+                self.hi -= 1;
+                self.its = 0;
+                continue;
             }
-            hi -= 2;
-            its = 0;
-            continue;
-        }
-        if sweeps >= max_sweeps {
-            return Err(EigError::NoConvergence { sweeps, unresolved: hi });
-        }
-        // 2. Shifts (exceptional every 10 sweeps without deflation).
-        if its > 0 && its.is_multiple_of(10) {
-            t += x;
-            for i in 0..hi {
-                *h.at_mut(i, i) -= x;
+            let mut y = h.at(nn - 1, nn - 1);
+            let mut w = h.at(nn, nn - 1) * h.at(nn - 1, nn);
+            if l + 1 == nn {
+                // Bottom 2×2 block: eigenvalues of [[y, ·], [·, x]] with off-diagonal product w.
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let z = q.abs().sqrt();
+                x += self.t;
+                if q >= 0.0 {
+                    let z = p + sign(z, p);
+                    wr[nn - 1] = x + z;
+                    wr[nn] = if z != 0.0 { x - w / z } else { x + z };
+                    wi[nn - 1] = 0.0;
+                    wi[nn] = 0.0;
+                } else {
+                    wr[nn - 1] = x + p;
+                    wr[nn] = x + p;
+                    wi[nn - 1] = z;
+                    wi[nn] = -z;
+                }
+                self.hi -= 2;
+                self.its = 0;
+                continue;
             }
-            let s = h.at(nn, nn - 1).abs() + h.at(nn - 1, nn - 2).abs();
-            x = 0.75 * s;
-            y = x;
-            w = -0.4375 * s * s;
+            if self.sweeps >= self.max_sweeps {
+                return Err(EigError::NoConvergence { sweeps: self.sweeps, unresolved: self.hi });
+            }
+            // 2. Shifts (exceptional every 10 sweeps without deflation).
+            if self.its > 0 && self.its.is_multiple_of(10) {
+                self.t += x;
+                for i in 0..self.hi {
+                    *h.at_mut(i, i) -= x;
+                }
+                let s = h.at(nn, nn - 1).abs() + h.at(nn - 1, nn - 2).abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            self.its += 1;
+            self.sweeps += 1;
+            let (m, first) = bulge_start(h, l, nn, [x, y, w]);
+            return Ok(Some(Bulge { l, m, first }));
         }
-        its += 1;
-        sweeps += 1;
-        let (m, first) = bulge_start(h, l, nn, [x, y, w]);
-        chase(h, l, m, hi, first);
+        Ok(None)
     }
-    Ok(sweeps)
 }
 
 /// The first column of `(H − s₁)(H − s₂)` at row `m` (shifts with sum `x + y` and product
@@ -177,31 +216,41 @@ fn bulge_start<R: Rows + ?Sized>(h: &R, l: usize, nn: usize, shift: [f64; 3]) ->
 }
 
 /// 4. Chase the bulge from row `m` (first column `(p, q, r)`) to the bottom `nn = hi − 1` of the
-///    window `l..hi` with 3×3 Householder reflectors, after zeroing the stale entries below the
-///    subdiagonal that the chase reads.
+///    window `l..hi` with 3×3 Householder reflectors.
 #[inline(never)]
-fn chase<R: Rows + ?Sized>(h: &mut R, l: usize, m: usize, hi: usize, [mut p, mut q, mut r]: [f64; 3]) {
+fn chase<R: Rows + ?Sized>(h: &mut R, Bulge { l, m, first }: Bulge, hi: usize) {
     let nn = hi - 1;
-    let inv_s = 1.0 / (p.abs() + q.abs() + r.abs());
-    p *= inv_s;
-    q *= inv_s;
-    r *= inv_s;
-    *h.at_mut(m + 2, m) = 0.0;
-    for i in m + 3..hi {
-        *h.at_mut(i, i - 2) = 0.0;
-        *h.at_mut(i, i - 3) = 0.0;
-    }
+    let first = chase_start(h, m, hi, first);
     // Step m from the first column; the steps before the last two (rows l..k+4), the one
     // before the last (rows l..hi), then the last.
-    step3(h, m, l..hi.min(m + 4), hi, Some([p, q, r]), l != m);
+    step3(h, m, l..hi.min(m + 4), hi, Some(first), l != m);
     for k in m + 1..nn - 2 {
         step3(h, k, l..k + 4, hi, None, false);
     }
     if m + 1 < nn - 1 {
         step3(h, nn - 2, l..hi, hi, None, false);
     }
-    // The last step (k = nn − 1, r = 0): rows nn − 1, nn and columns nn − 1, nn only.
-    let k = nn - 1;
+    last_step(h, l, hi);
+}
+
+/// The chase's set-up: zeroes the stale entries below the subdiagonal that it reads and returns
+/// the first column `(p, q, r)` normalised by `|p| + |q| + |r|`.
+#[inline(always)]
+pub(super) fn chase_start<R: Rows + ?Sized>(h: &mut R, m: usize, hi: usize, [p, q, r]: [f64; 3]) -> [f64; 3] {
+    let inv_s = 1.0 / (p.abs() + q.abs() + r.abs());
+    *h.at_mut(m + 2, m) = 0.0;
+    for i in m + 3..hi {
+        *h.at_mut(i, i - 2) = 0.0;
+        *h.at_mut(i, i - 3) = 0.0;
+    }
+    [p * inv_s, q * inv_s, r * inv_s]
+}
+
+/// The chase's last step (`k = nn − 1`, `r = 0`): rows `nn − 1`, `nn` over columns `nn − 1`,
+/// `nn`, and those two columns over the window's rows `l..hi`.
+#[inline(always)]
+pub(super) fn last_step<R: Rows + ?Sized>(h: &mut R, l: usize, hi: usize) {
+    let k = hi - 2;
     let [r0, r1] = h.two(k);
     let Some([q, _, xr, yr, _]) = reflector(r0, r1, None, k, None, false) else {
         return;
@@ -262,7 +311,7 @@ fn reflector(r0: &mut [f64], r1: &[f64], r2: Option<&[f64]>, k: usize, start: Op
 /// Chase step `k` (not the last) of the window `l..hi`: the reflector, then rows `k..k+3` over
 /// the window's columns `k..hi` and columns `k..k+3` over its `rows`, `l..=min(hi − 1, k + 3)`.
 #[inline(always)]
-fn step3<R: Rows + ?Sized>(h: &mut R, k: usize, rows: std::ops::Range<usize>, hi: usize, start: Option<[f64; 3]>, flip: bool) {
+pub(super) fn step3<R: Rows + ?Sized>(h: &mut R, k: usize, rows: std::ops::Range<usize>, hi: usize, start: Option<[f64; 3]>, flip: bool) {
     let [r0, r1, r2] = h.three(k);
     let Some([q, r, xr, yr, zr]) = reflector(r0, r1, Some(r2), k, start, flip) else {
         return;

@@ -28,6 +28,7 @@ mod complex_qr;
 mod francis;
 mod hessenberg;
 mod lu;
+mod pair;
 mod rows;
 mod shift_invert;
 mod vector;
@@ -37,6 +38,7 @@ use thiserror::Error;
 
 pub use complex_hessenberg::reduce as complex_hessenberg;
 pub use complex_qr::{hessenberg_eigenvalues, sqrt as complex_sqrt};
+pub use pair::{eigenvalues_in_order, eigenvalues_pair_in_place};
 pub use shift_invert::{nearest_eigenpair, Isolated, RATIO_MARGIN};
 use vector::Reduction;
 pub use vector::{eigenvector, HessenbergVectors, INVERSE_ITERATION_CAP};

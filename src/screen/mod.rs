@@ -272,24 +272,19 @@ impl ScaledModel {
     }
 
     /// Screens `speeds_m_s` in order, appending to `points`, and stops after the first point
-    /// for which `stop` holds; returns how many speeds were screened.
+    /// for which `stop` holds; returns how many speeds were screened. The solves run two at a
+    /// time after the first ([`eig::eigenvalues_in_order`]; the same bits as one at a time).
     pub fn screen_until(&self, speeds_m_s: &[f64], points: &mut Vec<ScreenPoint>, mut stop: impl FnMut(&ScreenPoint) -> bool) -> usize {
-        let size = self.state_size();
-        let mut a = vec![0.0; size * size];
-        let mut re = vec![0.0; size];
-        let mut im = vec![0.0; size];
-        for (done, &u) in speeds_m_s.iter().enumerate() {
-            self.state_matrix_into(u, &mut a);
-            let point = match eig::eigenvalues_in_place(&mut a, size, &mut re, &mut im) {
-                Ok(_) => ScreenPoint::from_scaled_eigenvalues(re.iter().copied().zip(im.iter().copied()), self.omega_ref_rad_s),
+        let start = points.len();
+        eig::eigenvalues_in_order(self.state_size(), speeds_m_s.len(), |i, a| self.state_matrix_into(speeds_m_s[i], a), |solved| {
+            let point = match solved {
+                Ok((re, im)) => ScreenPoint::from_scaled_eigenvalues(re.iter().copied().zip(im.iter().copied()), self.omega_ref_rad_s),
                 Err(_) => ScreenPoint::unconverged(),
             };
             points.push(point);
-            if stop(&point) {
-                return done + 1;
-            }
-        }
-        speeds_m_s.len()
+            !stop(&point)
+        });
+        points.len() - start
     }
 }
 

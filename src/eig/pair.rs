@@ -29,11 +29,11 @@ pub fn eigenvalues_pair_in_place(a: [&mut [f64]; 2], n: usize, out_re: [&mut [f6
         // A matrix the kernel refuses has no chase to share: one after the other.
         return [eigenvalues_in_place(a0, n, re0, im0), eigenvalues_in_place(a1, n, re1, im1)];
     }
-    let cap = max_sweeps(n);
+    let caps = [max_sweeps(n); 2];
     match n {
-        6 => pair::<6>([a0, a1], n, [re0, re1], [im0, im1], cap),
-        12 => pair::<12>([a0, a1], n, [re0, re1], [im0, im1], cap),
-        _ => pair::<0>([a0, a1], n, [re0, re1], [im0, im1], cap),
+        6 => pair::<6>([a0, a1], n, [re0, re1], [im0, im1], caps),
+        12 => pair::<12>([a0, a1], n, [re0, re1], [im0, im1], caps),
+        _ => pair::<0>([a0, a1], n, [re0, re1], [im0, im1], caps),
     }
 }
 
@@ -70,8 +70,9 @@ pub fn eigenvalues_in_order(
 }
 
 /// Balancing and reduction one matrix after the other, then the two QR iterations interleaved
-/// (`N` as in the one-matrix kernel: the order if fixed at compile time, else 0).
-fn pair<const N: usize>(a: [&mut [f64]; 2], n: usize, re: [&mut [f64]; 2], im: [&mut [f64]; 2], cap: usize) -> [Result<usize, EigError>; 2] {
+/// (`N` as in the one-matrix kernel: the order if fixed at compile time, else 0), each matrix
+/// with its own sweep cap.
+fn pair<const N: usize>(a: [&mut [f64]; 2], n: usize, re: [&mut [f64]; 2], im: [&mut [f64]; 2], [cap0, cap1]: [usize; 2]) -> [Result<usize, EigError>; 2] {
     let [a0, a1] = a;
     let [re0, re1] = re;
     let [im0, im1] = im;
@@ -82,10 +83,10 @@ fn pair<const N: usize>(a: [&mut [f64]; 2], n: usize, re: [&mut [f64]; 2], im: [
     let (re0, im0, re1, im1) = (&mut re0[..n], &mut im0[..n], &mut re1[..n], &mut im1[..n]);
     if N == 0 {
         let (mut h0, mut h1) = (Flat { h: &mut a0[..n * n], n }, Flat { h: &mut a1[..n * n], n });
-        interleave(Lane::new(&mut h0, n, re0, im0, cap), Lane::new(&mut h1, n, re1, im1, cap))
+        interleave(Lane::new(&mut h0, n, re0, im0, cap0), Lane::new(&mut h1, n, re1, im1, cap1))
     } else {
         let (h0, h1) = (&mut a0.as_chunks_mut::<N>().0[..N], &mut a1.as_chunks_mut::<N>().0[..N]);
-        interleave(Lane::new(h0, N, re0, im0, cap), Lane::new(h1, N, re1, im1, cap))
+        interleave(Lane::new(h0, N, re0, im0, cap0), Lane::new(h1, N, re1, im1, cap1))
     }
 }
 
@@ -161,6 +162,114 @@ impl<'a, R: Rows + ?Sized> Lane<'a, R> {
         match &self.end {
             Some(Err(e)) => Err(e.clone()),
             _ => Ok(self.state.sweeps()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::eigenvalues_in_place_with_cap;
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Result, final matrix and eigenvalues, as bits.
+    type Bits = (Result<usize, EigError>, Vec<u64>);
+
+    fn bits(r: Result<usize, EigError>, a: &[f64], re: &[f64], im: &[f64]) -> Bits {
+        (r, a.iter().chain(re).chain(im).map(|v| v.to_bits()).collect())
+    }
+
+    /// The one-matrix kernel with sweep cap `cap`.
+    fn single(a: &[f64], n: usize, cap: usize) -> Bits {
+        let (mut a, mut re, mut im) = (a.to_vec(), vec![0.0; n], vec![0.0; n]);
+        let r = eigenvalues_in_place_with_cap(&mut a, n, &mut re, &mut im, cap);
+        bits(r, &a, &re, &im)
+    }
+
+    /// The pair kernel: `caps` given (through `pair`), else the public entry.
+    fn paired(a: [&[f64]; 2], n: usize, caps: Option<[usize; 2]>) -> [Bits; 2] {
+        let [mut a0, mut a1] = a.map(<[f64]>::to_vec);
+        let [mut re0, mut re1, mut im0, mut im1] = [(); 4].map(|()| vec![0.0; n]);
+        let (ab, re, im) = ([&mut a0[..], &mut a1[..]], [&mut re0[..], &mut re1[..]], [&mut im0[..], &mut im1[..]]);
+        let [r0, r1] = match (caps, n) {
+            (None, _) => eigenvalues_pair_in_place(ab, n, re, im),
+            (Some(caps), 6) => pair::<6>(ab, n, re, im, caps),
+            (Some(caps), 12) => pair::<12>(ab, n, re, im, caps),
+            (Some(caps), _) => pair::<0>(ab, n, re, im, caps),
+        };
+        [bits(r0, &a0, &re0, &im0), bits(r1, &a1, &re1, &im1)]
+    }
+
+    /// A random matrix: dense, with a zero block (early deflation), scaled by 1e±150
+    /// (balancing, the normalised reflector) or a cyclic shift (exceptional shifts only).
+    fn matrix(rng: &mut ChaCha8Rng, n: usize, kind: usize) -> Vec<f64> {
+        (0..n * n)
+            .map(|idx| match (idx / n, idx % n, kind % 4) {
+                (i, j, 3) => f64::from(u8::from(i == j + 1 || (i == 0 && j + 1 == n))),
+                (i, j, 1) if i > n / 2 && j < n / 2 => 0.0,
+                (_, _, 2) => 10f64.powi(rng.gen_range(-150..150)) * rng.gen_range(-1.0..1.0),
+                _ => rng.gen_range(-1.0..1.0),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn pairs_give_the_single_kernel_s_bits_for_each_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [0, 1, 2, 3, 5, 6, 7, 12, 13, 24] {
+            for case in 0..40 {
+                let (a, b) = (matrix(&mut rng, n, case), matrix(&mut rng, n, case / 4));
+                let [got_a, got_b] = paired([&a, &b], n, None);
+                assert_eq!(got_a, single(&a, n, max_sweeps(n)), "n = {n}, case {case}, first");
+                assert_eq!(got_b, single(&b, n, max_sweeps(n)), "n = {n}, case {case}, second");
+                assert!(got_a.0.is_ok() && got_b.0.is_ok(), "n = {n}, case {case}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_failing_matrix_leaves_its_partner_s_result_alone() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for n in [5, 6, 12] {
+            let (good, other) = (matrix(&mut rng, n, 0), matrix(&mut rng, n, 0));
+            let mut bad = other.clone();
+            bad[n + 1] = f64::NAN;
+            let want = single(&good, n, max_sweeps(n));
+            assert!(want.0.is_ok());
+            // Non-finite: refused before any work, in either place.
+            let [g, b] = paired([&good, &bad], n, None);
+            assert_eq!((g, b.0), (want.clone(), Err(EigError::NonFinite)), "n = {n}");
+            let [b, g] = paired([&bad, &good], n, None);
+            assert_eq!((g, b.0), (want.clone(), Err(EigError::NonFinite)), "n = {n}");
+            // The sweep cap: two sweeps are too few for the partner (the partly reduced matrix
+            // as the single kernel leaves it), the good one runs to the end.
+            for (caps, k) in [([max_sweeps(n), 2], 1), ([2, max_sweeps(n)], 0)] {
+                let both = if k == 1 { [&good[..], &other[..]] } else { [&other[..], &good[..]] };
+                let got = paired(both, n, Some(caps));
+                let capped = single(&other, n, 2);
+                assert!(matches!(capped.0, Err(EigError::NoConvergence { sweeps: 2, .. })), "n = {n}: {:?}", capped.0);
+                assert_eq!(got[k], capped, "n = {n}, capped");
+                assert_eq!(got[1 - k], want, "n = {n}, partner");
+            }
+        }
+    }
+
+    #[test]
+    fn in_order_hands_every_solve_over_in_order_and_stops_when_told() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let n = 12;
+        let mut matrices: Vec<Vec<f64>> = (0..7).map(|_| matrix(&mut rng, n, 0)).collect();
+        matrices[4][3] = f64::INFINITY;
+        let want: Vec<_> = matrices.iter().map(|a| single(a, n, max_sweeps(n))).collect();
+        for stop_after in 1..=matrices.len() {
+            let mut got = Vec::new();
+            eigenvalues_in_order(n, matrices.len(), |i, a| a.copy_from_slice(&matrices[i]), |solved| {
+                got.push(solved.map(|(re, im)| re.iter().chain(im).map(|v| v.to_bits()).collect::<Vec<_>>()));
+                got.len() < stop_after
+            });
+            let want: Vec<_> = want[..stop_after].iter().map(|(r, b)| r.clone().map(|_| b[n * n..].to_vec())).collect();
+            assert_eq!(got, want, "stop after {stop_after}");
         }
     }
 }

@@ -16,7 +16,8 @@ use super::rows::{Flat, Rows};
 use super::{all_finite, eigenvalues_in_place, max_sweeps, EigError};
 
 /// [`eigenvalues_in_place`] of two row-major `n × n` matrices (both destroyed), element `i` of
-/// each array belonging to matrix `i`: the same results to the bit, in less time than two calls.
+/// each array belonging to matrix `i`: the same results to the bit as two calls, with the two QR
+/// iterations interleaved so that their dependent chains overlap.
 ///
 /// # Errors
 /// Per matrix, as [`eigenvalues_in_place`]; one matrix's error does not affect the other's result.

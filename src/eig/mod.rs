@@ -8,6 +8,10 @@
 //!    capped at [`max_sweeps`]`(n) = 30 n` sweeps in total; hitting the cap is an error, never a
 //!    hang (nalgebra's `Schur::new` has no such cap — never use it on user data).
 //!
+//! Independent problems of one order can be solved two at a time with their QR chases interleaved
+//! ([`eigenvalues_pair_in_place`]; [`eigenvalues_in_order`] for a sequence, as the CPU screen
+//! runs its speeds), to the bit the one-at-a-time results.
+//!
 //! Right eigenvectors for a known eigenvalue come from complex inverse iteration: dense
 //! ([`eigenvector`]) or, for many eigenvalues of one matrix, on its Hessenberg form
 //! ([`HessenbergVectors`], `O(n²)` per vector, left vectors too) — what the lag-state and p-k

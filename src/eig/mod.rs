@@ -26,6 +26,20 @@
 //! The p-method state matrices of §F2/§F4 are 6×6 … 24×24; the kernel is written for that size
 //! range (it works for any `n`, with `O(n³)` cost).
 
+/// `f::<N>(args…)` at the orders the kernels are compiled for — 6 (3-mode SQU), 12 (3-mode
+/// lag-state) and 24 (the sweep's 6-mode check of a 3-mode lag-state row) — and `f::<0>` (the
+/// order at run time) for any other `n`: the one place those orders are listed.
+macro_rules! at_order {
+    ($n:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $n {
+            6 => $f::<6>($($arg),*),
+            12 => $f::<12>($($arg),*),
+            24 => $f::<24>($($arg),*),
+            _ => $f::<0>($($arg),*),
+        }
+    };
+}
+
 mod balance;
 mod complex_hessenberg;
 mod complex_qr;
@@ -144,17 +158,11 @@ pub fn eigenvalues_in_place_with_cap(
     if !all_finite(a) {
         return Err(EigError::NonFinite);
     }
-    match n {
-        6 => kernel::<6>(a, n, out_re, out_im, max_sweeps, None),
-        12 => kernel::<12>(a, n, out_re, out_im, max_sweeps, None),
-        24 => kernel::<24>(a, n, out_re, out_im, max_sweeps, None),
-        _ => kernel::<0>(a, n, out_re, out_im, max_sweeps, None),
-    }
+    at_order!(n, kernel(a, n, out_re, out_im, max_sweeps, None))
 }
 
-/// The three stages. `N` is the order when it is fixed at compile time — the sizes the screen
-/// uses most, 6 (3-mode SQU) and 12 (3-mode lag-state), and 24 (the sweep's 6-mode check of a
-/// 3-mode lag-state row) — and 0 for any order `n`: a constant order lets the compiler fold the
+/// The three stages. `N` is the order when it is fixed at compile time (the orders of
+/// `at_order!`) and 0 for any order `n`: a constant order lets the compiler fold the
 /// index arithmetic and unroll the loops (balancing and reduction in ≈ 40 % of the
 /// instructions). With `keep`, the balancing scales, the reflectors of `Q` and the Hessenberg
 /// form are kept for eigenvectors (the same operations on `a`, so the same eigenvalues to the
@@ -234,12 +242,7 @@ impl RealEigenWorkspace {
         let (buf, re, im) = (&mut self.buf[..], &mut self.re[..], &mut self.im[..]);
         let keep = self.vectors.refill(n);
         let cap = max_sweeps(n);
-        match n {
-            6 => kernel::<6>(buf, n, re, im, cap, Some(keep)),
-            12 => kernel::<12>(buf, n, re, im, cap, Some(keep)),
-        24 => kernel::<24>(buf, n, re, im, cap, Some(keep)),
-            _ => kernel::<0>(buf, n, re, im, cap, Some(keep)),
-        }?;
+        at_order!(n, kernel(buf, n, re, im, cap, Some(keep)))?;
         self.vectors.filled();
         self.values.clear();
         self.values.extend(self.re.iter().zip(&self.im).map(|(&r, &i)| Complex::new(r, i)));

@@ -16,8 +16,8 @@
 //!
 //! Layout, for speed only: a compile-time order `N` sees the buffer as rows `[f64; N]` (so most
 //! index checks fold away), any other order as the flat buffer, both behind [`Rows`]; the chase
-//! runs out of line, its first, second-to-last and last steps peeled off the loop. Every entry
-//! sees the same operations in the same order in either layout, so all orders and both layouts
+//! runs out of line. Every entry sees the same operations in the same order in either layout,
+//! so all orders and both layouts
 //! give the same bits as the plain EISPACK loop (and as the shader's sequence of operations).
 
 use super::rows::{Flat, Rows};
@@ -218,19 +218,27 @@ fn bulge_start<R: Rows + ?Sized>(h: &R, l: usize, nn: usize, shift: [f64; 3]) ->
 /// 4. Chase the bulge from row `m` (first column `(p, q, r)`) to the bottom `nn = hi − 1` of the
 ///    window `l..hi` with 3×3 Householder reflectors.
 #[inline(never)]
-fn chase<R: Rows + ?Sized>(h: &mut R, Bulge { l, m, first }: Bulge, hi: usize) {
-    let nn = hi - 1;
-    let first = chase_start(h, m, hi, first);
-    // Step m from the first column; the steps before the last two (rows l..k+4), the one
-    // before the last (rows l..hi), then the last.
-    step3(h, m, l..hi.min(m + 4), hi, Some(first), l != m);
-    for k in m + 1..nn - 2 {
-        step3(h, k, l..k + 4, hi, None, false);
+fn chase<R: Rows + ?Sized>(h: &mut R, bulge: Bulge, hi: usize) {
+    let bulge = Bulge { first: chase_start(h, bulge.m, hi, bulge.first), ..bulge };
+    for k in bulge.m.. {
+        if chase_step(h, bulge, k, hi) {
+            break;
+        }
     }
-    if m + 1 < nn - 1 {
-        step3(h, nn - 2, l..hi, hi, None, false);
+}
+
+/// Chase step `k` of the sweep `bulge` (its first column normalised by [`chase_start`]) in the
+/// window `l..hi`: the first (`k = m`) from that column, the others from column `k − 1`, each
+/// over the rows `l..=min(hi − 1, k + 3)`; the last (`k = hi − 2`) on two rows. Returns whether
+/// it was the last.
+#[inline(always)]
+pub(super) fn chase_step<R: Rows + ?Sized>(h: &mut R, Bulge { l, m, first }: Bulge, k: usize, hi: usize) -> bool {
+    if k + 2 == hi {
+        last_step(h, l, hi);
+        return true;
     }
-    last_step(h, l, hi);
+    step3(h, k, l..hi.min(k + 4), hi, (k == m).then_some(first), k == m && l != m);
+    false
 }
 
 /// The chase's set-up: zeroes the stale entries below the subdiagonal that it reads and returns
@@ -249,7 +257,7 @@ pub(super) fn chase_start<R: Rows + ?Sized>(h: &mut R, m: usize, hi: usize, [p, 
 /// The chase's last step (`k = nn − 1`, `r = 0`): rows `nn − 1`, `nn` over columns `nn − 1`,
 /// `nn`, and those two columns over the window's rows `l..hi`.
 #[inline(always)]
-pub(super) fn last_step<R: Rows + ?Sized>(h: &mut R, l: usize, hi: usize) {
+fn last_step<R: Rows + ?Sized>(h: &mut R, l: usize, hi: usize) {
     let k = hi - 2;
     let [r0, r1] = h.two(k);
     let Some([q, _, xr, yr, _]) = reflector(r0, r1, None, k, None, false) else {
@@ -311,7 +319,7 @@ fn reflector(r0: &mut [f64], r1: &[f64], r2: Option<&[f64]>, k: usize, start: Op
 /// Chase step `k` (not the last) of the window `l..hi`: the reflector, then rows `k..k+3` over
 /// the window's columns `k..hi` and columns `k..k+3` over its `rows`, `l..=min(hi − 1, k + 3)`.
 #[inline(always)]
-pub(super) fn step3<R: Rows + ?Sized>(h: &mut R, k: usize, rows: std::ops::Range<usize>, hi: usize, start: Option<[f64; 3]>, flip: bool) {
+fn step3<R: Rows + ?Sized>(h: &mut R, k: usize, rows: std::ops::Range<usize>, hi: usize, start: Option<[f64; 3]>, flip: bool) {
     let [r0, r1, r2] = h.three(k);
     let Some([q, r, xr, yr, zr]) = reflector(r0, r1, Some(r2), k, start, flip) else {
         return;

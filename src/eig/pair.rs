@@ -10,7 +10,7 @@
 //! so the eigenvalues, sweep counts and errors are its bits.
 
 use super::balance::balance;
-use super::francis::{chase_start, last_step, step3, Bulge, Sweeps};
+use super::francis::{chase_start, chase_step, Bulge, Sweeps};
 use super::hessenberg::reduce_to_hessenberg;
 use super::rows::{Flat, Rows};
 use super::{all_finite, eigenvalues_in_place, max_sweeps, EigError};
@@ -31,11 +31,7 @@ pub fn eigenvalues_pair_in_place(a: [&mut [f64]; 2], n: usize, out_re: [&mut [f6
         return [eigenvalues_in_place(a0, n, re0, im0), eigenvalues_in_place(a1, n, re1, im1)];
     }
     let caps = [max_sweeps(n); 2];
-    match n {
-        6 => pair::<6>([a0, a1], n, [re0, re1], [im0, im1], caps),
-        12 => pair::<12>([a0, a1], n, [re0, re1], [im0, im1], caps),
-        _ => pair::<0>([a0, a1], n, [re0, re1], [im0, im1], caps),
-    }
+    at_order!(n, pair([a0, a1], n, [re0, re1], [im0, im1], caps))
 }
 
 /// Eigenvalues of `count` matrices of order `n` in order: `fill(i, a)` writes matrix `i`
@@ -119,9 +115,8 @@ impl<'a, R: Rows + ?Sized> Lane<'a, R> {
         Lane { h, wr, wi, state, chase: None, end: None }
     }
 
-    /// The next chase step, after the deflations and shifts of a new sweep when none is under
-    /// way (the one-matrix chase's steps: the first from the bulge start's column, the one
-    /// before the last over all the window's rows, then the last); `false` once ended.
+    /// The next chase step (the one-matrix chase's, [`chase_step`]), after the deflations and
+    /// shifts of a new sweep when none is under way; `false` once ended.
     #[inline(always)]
     fn advance(&mut self) -> bool {
         if self.end.is_some() {
@@ -138,18 +133,7 @@ impl<'a, R: Rows + ?Sized> Lane<'a, R> {
                 Err(e) => return self.ended(Err(e)),
             },
         };
-        let (Bulge { l, m, first }, hi) = (bulge, self.state.hi);
-        if k + 2 == hi {
-            last_step(self.h, l, hi);
-            self.chase = None;
-        } else {
-            if k == m {
-                step3(self.h, k, l..hi.min(k + 4), hi, Some(first), l != m);
-            } else {
-                step3(self.h, k, l..hi.min(k + 4), hi, None, false);
-            }
-            self.chase = Some((bulge, k + 1));
-        }
+        self.chase = if chase_step(self.h, bulge, k, self.state.hi) { None } else { Some((bulge, k + 1)) };
         true
     }
 
@@ -193,11 +177,9 @@ mod tests {
         let [mut a0, mut a1] = a.map(<[f64]>::to_vec);
         let [mut re0, mut re1, mut im0, mut im1] = [(); 4].map(|()| vec![0.0; n]);
         let (ab, re, im) = ([&mut a0[..], &mut a1[..]], [&mut re0[..], &mut re1[..]], [&mut im0[..], &mut im1[..]]);
-        let [r0, r1] = match (caps, n) {
-            (None, _) => eigenvalues_pair_in_place(ab, n, re, im),
-            (Some(caps), 6) => pair::<6>(ab, n, re, im, caps),
-            (Some(caps), 12) => pair::<12>(ab, n, re, im, caps),
-            (Some(caps), _) => pair::<0>(ab, n, re, im, caps),
+        let [r0, r1] = match caps {
+            None => eigenvalues_pair_in_place(ab, n, re, im),
+            Some(caps) => at_order!(n, pair(ab, n, re, im, caps)),
         };
         [bits(r0, &a0, &re0, &im0), bits(r1, &a1, &re1, &im1)]
     }

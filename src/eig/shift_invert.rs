@@ -14,7 +14,7 @@
 //! solves the whole spectrum instead.
 
 use super::lu::ShiftedLu;
-use super::vector::fix_phase;
+use super::vector::{fix_phase, is_finite, one_norm};
 use nalgebra::{Complex, DMatrix, DVector};
 
 /// Complex f64.
@@ -59,14 +59,14 @@ pub struct Isolated {
 /// square, empty or finite.
 pub fn nearest_eigenpair(a: &DMatrix<C>, shift: C, start: Option<&DVector<C>>) -> Option<Isolated> {
     let n = a.nrows();
-    if n == 0 || a.ncols() != n || !finite(shift) || a.iter().any(|v| !finite(*v)) {
+    if n == 0 || a.ncols() != n || !is_finite(shift) || a.iter().any(|v| !is_finite(*v)) {
         return None;
     }
-    let norm = a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum::<f64>()).fold(shift.norm(), f64::max).max(f64::MIN_POSITIVE);
+    let norm = one_norm(a.column_iter().map(|c| c.iter().map(|v| v.norm()).sum())).max(shift.norm());
     let lu = ShiftedLu::<0>::new(n, n, |i, j| a[(i, j)], shift, f64::EPSILON * norm);
     // A generic start (every eigenvector's component nonzero in general) unless one is given.
     let mut x = match start {
-        Some(v) if v.len() == n && v.iter().all(|z| finite(*z)) && v.norm() > 0.0 => v.clone(),
+        Some(v) if v.len() == n && v.iter().all(|z| is_finite(*z)) && v.norm() > 0.0 => v.clone(),
         _ => DVector::from_fn(n, |i, _| C::new(1.0 / (i as f64 + 1.0), (i as f64 * 0.7 + 0.3).sin())),
     };
     x.unscale_mut(x.norm());
@@ -123,8 +123,4 @@ fn converge(mut x: DVector<C>, solve: impl Fn(&mut [C])) -> Option<Converged> {
         }
     }
     None
-}
-
-fn finite(z: C) -> bool {
-    z.re.is_finite() && z.im.is_finite()
 }

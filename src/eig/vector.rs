@@ -164,19 +164,9 @@ impl HessenbergVectors {
         match &self.form {
             // The orders the screen and the core use most get a compile-time `N` (as the
             // eigenvalue kernel), which folds the index arithmetic of every loop below.
-            Form::Real(Reduction { h, scale, .. }) => match scale.len() {
-                6 => self.real_vectors::<6>(h, 6, lambda, left),
-                12 => self.real_vectors::<12>(h, 12, lambda, left),
-                n => self.real_vectors::<0>(h, n, lambda, left),
-            },
+            Form::Real(Reduction { h, scale, .. }) => at_order!(scale.len(), real_vectors(self, h, scale.len(), lambda, left)),
             Form::Complex { h, .. } => self.vectors_of::<0, _>(h.nrows(), |i, j| h[(i, j)], lambda, left),
         }
-    }
-
-    /// [`Self::vectors_of`] for the real row-major `h`; `N` as in [`Self::vectors_of`].
-    fn real_vectors<const N: usize>(&self, h: &[f64], n_dyn: usize, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
-        let n = if N == 0 { n_dyn } else { N };
-        self.vectors_of::<N, _>(n, |i, j| h[i * n + j], lambda, left)
     }
 
     /// [`Self::vectors`] with `H` read through `entry`: `H − λI` factored once, with the
@@ -220,12 +210,19 @@ impl HessenbergVectors {
     }
 }
 
-fn is_finite(z: C) -> bool {
+/// [`HessenbergVectors::vectors_of`] of `solver` for its real row-major `h`; `N` as there.
+fn real_vectors<const N: usize>(solver: &HessenbergVectors, h: &[f64], n_dyn: usize, lambda: C, left: bool) -> Option<(Vector, Option<Vector>)> {
+    let n = if N == 0 { n_dyn } else { N };
+    solver.vectors_of::<N, _>(n, |i, j| h[i * n + j], lambda, left)
+}
+
+/// Whether both parts are finite.
+pub(super) fn is_finite(z: C) -> bool {
     z.re.is_finite() && z.im.is_finite()
 }
 
 /// `max(‖A‖₁, …)` from the column sums, at least the smallest positive f64.
-fn one_norm(column_sums: impl Iterator<Item = f64>) -> f64 {
+pub(super) fn one_norm(column_sums: impl Iterator<Item = f64>) -> f64 {
     column_sums.fold(0.0, f64::max).max(f64::MIN_POSITIVE)
 }
 

@@ -123,8 +123,7 @@ pub(crate) fn best_match_nearest<E>(
     values: &[C64],
     mut shape: impl FnMut(C64) -> Result<DVector<C64>, E>,
 ) -> Result<Option<(Root, bool)>, E> {
-    let scale = seed.s.norm().max(1e-12);
-    let bound = |s: C64| 1.0 + 1e-12 - 0.25 * ((s - seed.s).norm() / scale).min(1.0);
+    let bound = |s: C64| score_bound(seed, 1.0, (s - seed.s).norm());
     let mut order: Vec<C64> = values.to_vec();
     order.sort_by(|a, b| (a - seed.s).norm_sqr().total_cmp(&(b - seed.s).norm_sqr()));
     let mut shaped: Vec<Root> = Vec::new();
@@ -146,9 +145,15 @@ pub(crate) fn best_match_nearest<E>(
 /// unambiguously: it shapes `root` (its distance bound is at least its score) and no rival
 /// comes near its score.
 pub(crate) fn unrivalled(seed: &Root, root: &Root, rival_mac: f64, rival_distance: f64, slack: f64) -> bool {
+    score_bound(seed, rival_mac, rival_distance) < pairing_score(seed, root) - AMBIGUITY_MARGIN - slack
+}
+
+/// The most a candidate with a MAC to `seed` of at most `mac` and at least `distance` from
+/// `seed.s` can score by [`pairing_score`] (with `1e-12` for the MAC's rounding): the one bound
+/// behind both [`best_match_nearest`]'s cut-off and [`unrivalled`].
+fn score_bound(seed: &Root, mac: f64, distance: f64) -> f64 {
     let scale = seed.s.norm().max(1e-12);
-    let rival = rival_mac.min(1.0) + 1e-12 - 0.25 * (rival_distance / scale).min(1.0);
-    rival < pairing_score(seed, root) - AMBIGUITY_MARGIN - slack
+    mac.min(1.0) + 1e-12 - 0.25 * (distance / scale).min(1.0)
 }
 
 /// Iteration cap of the crossing refinement.

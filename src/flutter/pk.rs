@@ -6,7 +6,7 @@ use super::pk_root::{full_root, isolated_root, SHIFT_INVERT_FROM};
 use super::track::{BranchSolver, Root};
 use super::{FlutterError, ModalModel};
 use nalgebra::DMatrix;
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 
 /// The p-k method (§F3): aero matrices for harmonic motion at `k = ω c_r / 2U`, and per mode a
 /// secant iteration on `Im s(ω) = ω`, warm-started from the branch's earlier results
@@ -19,8 +19,6 @@ pub struct PkSolver<'a> {
     matrices: Option<[DMatrix<C64>; 6]>,
     /// The latest results, newest last (at most [`PK_MEMORY_PER_MODE`] per mode).
     memory: RefCell<Vec<PkStart>>,
-    /// Frozen-aero solves by route (see [`PkSolver::routes`]).
-    routes: Cell<[usize; 2]>,
     /// Every root at every frequency, never the shift-invert route.
     full_only: bool,
 }
@@ -72,7 +70,7 @@ impl<'a> PkSolver<'a> {
             [&m.structure.stiffness, &m.aero.mass, &m.aero.damping, &m.aero.circulatory_damping, &m.aero.circulatory_stiffness, &m.structure.damping]
                 .map(|x| complexify(&(&minv * x)))
         });
-        PkSolver { model, matrices, memory: RefCell::new(Vec::new()), routes: Cell::new([0; 2]), full_only: false }
+        PkSolver { model, matrices, memory: RefCell::new(Vec::new()), full_only: false }
     }
 
     #[cfg(test)]
@@ -105,10 +103,7 @@ impl<'a> PkSolver<'a> {
     fn root_at(&self, speed_m_s: f64, omega: f64, seed: &Root) -> Result<Option<(Root, bool)>, FlutterError> {
         let (a, undamped) = self.frozen(speed_m_s, omega)?;
         let n = self.model.n_modes();
-        let mut routes = self.routes.get();
         let fast = if self.full_only || a.nrows() < SHIFT_INVERT_FROM { None } else { isolated_root(&a, undamped, n, seed) };
-        routes[usize::from(fast.is_none())] += 1;
-        self.routes.set(routes);
         match fast {
             Some(root) => Ok(Some((root, false))),
             None => full_root(&a, undamped, n, seed),
@@ -129,12 +124,6 @@ impl<'a> PkSolver<'a> {
         a.view_mut((n, 0), (n, n)).copy_from(&(-&kq));
         a.view_mut((n, n), (n, n)).copy_from(&(-damping));
         Ok((a, false))
-    }
-
-    #[cfg(test)]
-    /// Frozen-aero solves so far by route: `[shift-invert accepted, every root]`.
-    pub(crate) fn routes(&self) -> [usize; 2] {
-        self.routes.get()
     }
 }
 

@@ -131,8 +131,7 @@ mod tests {
                 }
             }
         }
-        let [routed, fallback] = fast.routes();
-        println!("{} modes: same picks at {accepted} of {checked} checks; solver: {routed} shift-invert, {fallback} full", model.n_modes());
+        println!("{} modes: same picks at {accepted} of {checked} checks", model.n_modes());
         (accepted, checked)
     }
 

@@ -58,15 +58,14 @@ impl Band {
     /// row by row, the columns are adjacent, so they run in SIMD lanes.
     pub(super) fn mul_rows(&self, x: &[f64], y: &mut [f64], b: usize) {
         match b {
-            1 => self.mul_rows_fixed::<1>(x, y, b),
             5 => self.mul_rows_fixed::<5>(x, y, b),
             9 => self.mul_rows_fixed::<9>(x, y, b),
             _ => self.mul_rows_fixed::<0>(x, y, b),
         }
     }
 
-    /// [`Band::mul_rows`] with the block width `B` fixed at compile time (single vectors, the
-    /// 3- and 6-mode blocks), or `B = 0` and the width `b_dyn`.
+    /// [`Band::mul_rows`] with the block width `B` fixed at compile time (single vectors from
+    /// [`Band::mul`], the 3- and 6-mode blocks), or `B = 0` and the width `b_dyn`.
     #[inline(always)]
     fn mul_rows_fixed<const B: usize>(&self, x: &[f64], y: &mut [f64], b_dyn: usize) {
         let b = if B == 0 { b_dyn } else { B };
@@ -78,11 +77,7 @@ impl Band {
             // The rows i − width … i − 1 above (the full band a constant width, so it unrolls).
             let width = HALF_BAND.min(i);
             let (xs, ys) = (&x[(i - width) * b..i * b], &mut done[(i - width) * b..]);
-            if width == HALF_BAND {
-                mul_rows_above::<B>(band, HALF_BAND, b, xs, ys, yi, xi);
-            } else {
-                mul_rows_above::<B>(band, width, b, xs, ys, yi, xi);
-            }
+            with_width(width, |width| mul_rows_above::<B>(band, width, b, xs, ys, yi, xi));
         }
     }
 

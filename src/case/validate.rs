@@ -51,7 +51,7 @@ fn chord_fraction(field: &str, v: f64) -> Result<(), CaseError> {
 }
 
 /// `checked`, whose field names are relative to `prefix()`: the full name is formatted only
-/// for an error (cases are validated once per design in a sweep).
+/// for an error (a sweep validates every design's case, and again each time it builds one).
 fn under(prefix: impl FnOnce() -> String, checked: Result<(), CaseError>) -> Result<(), CaseError> {
     checked.map_err(|e| match e {
         CaseError::Invalid { file, field, value, allowed, line } => {

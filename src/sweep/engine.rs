@@ -11,7 +11,7 @@ use super::spec::SweepSpec;
 use crate::screen::{Backend, CpuScreener, ScreenError, ScreenPoint, Screener};
 use super::SweepError;
 use crate::aero::{Scaling, StripTheory};
-use crate::case::{Case, SweepRoot};
+use crate::case::Case;
 use crate::flutter::{analyse, core_base_grid, divergence_speed, Flow, Method, ModalModel, Stability};
 use crate::gradient::{gradients_at, CriticalPoint, Gradients, Parameter};
 use crate::wing::{modal_model, WingModel};
@@ -141,8 +141,7 @@ impl<'a> Evaluator<'a> {
     }
 
     fn structure(&self, case: &Case) -> Result<Arc<Structure>, crate::Error> {
-        let torsion_sweep = if case.wing.sweep_root == SweepRoot::Streamwise { case.wing.sweep_deg } else { 0.0 };
-        self.modes.get_or_try_insert(structure_key(case, torsion_sweep), || {
+        self.modes.get_or_try_insert(structure_key(case), || {
             let chain = BarChain::from_case(case, case.analysis.segments);
             let modes = Modes::compute(&chain, case.analysis.modes, ModeSolver::Banded)?;
             Ok((chain, modes))

@@ -29,8 +29,11 @@ impl Key {
 }
 
 /// What a design's bar chain and modes depend on: the structure, semi-span and chord, the sweep
-/// where it acts on torsion (`torsion_sweep_deg`, 0 otherwise), segments and retained modes.
-pub(super) fn structure_key(case: &Case, torsion_sweep_deg: f64) -> Vec<u64> {
+/// where it acts on torsion (a streamwise root's sweep angle, 0 otherwise), segments and
+/// retained modes.
+pub(super) fn structure_key(case: &Case) -> Vec<u64> {
+    // The sweep enters the chain only through the torsion bars' length (streamwise root).
+    let torsion_sweep_deg = if case.wing.sweep_root == SweepRoot::Streamwise { case.wing.sweep_deg } else { 0.0 };
     let Structure { mass, inertia, x_cg, x_ea, bending_stiffness, torsional_stiffness, station, point_mass } = &case.structure;
     let mut key = Key::default();
     key.0.extend([case.analysis.segments as u64, case.analysis.modes as u64, station.len() as u64, point_mass.len() as u64]);
@@ -143,22 +146,19 @@ modes = 3
     #[test]
     fn a_key_changes_with_every_field_its_value_depends_on_and_with_no_other() {
         let case = Case::parse(CASE, "inline.toml".as_ref()).unwrap();
-        let keys = |c: &Case, sweep_root: SweepRoot| {
-            let torsion = if sweep_root == SweepRoot::Streamwise { c.wing.sweep_deg } else { 0.0 };
-            (structure_key(c, torsion), scaling_key(c, StripTheory::Tst, c.analysis.segments))
-        };
-        let (structure, scaling) = keys(&case, SweepRoot::Rotated);
+        let keys = |c: &Case| (structure_key(c), scaling_key(c, StripTheory::Tst, c.analysis.segments));
+        let (structure, scaling) = keys(&case);
         for field in case.field_paths() {
             let mut changed = case.clone();
             let value = changed.get(&field).unwrap_or(1.5);
             changed.set(&field, if field.starts_with("analysis.") && field != "analysis.damping_ratio" { value + 1.0 } else { value * 0.9 + 0.01 }).unwrap();
-            let (s, k) = keys(&changed, SweepRoot::Rotated);
+            let (s, k) = keys(&changed);
             assert_eq!((s != structure, k != scaling), depends(&field), "{field}");
         }
         let mut streamwise = case.clone();
         streamwise.wing.sweep_root = SweepRoot::Streamwise;
-        let (s, k) = keys(&streamwise, SweepRoot::Streamwise);
+        let (s, k) = keys(&streamwise);
         assert!(s != structure && k != scaling, "a streamwise root's sweep acts on torsion");
-        assert_eq!(keys(&case.clone(), SweepRoot::Rotated), (structure, scaling), "equal cases, equal keys");
+        assert_eq!(keys(&case.clone()), (structure, scaling), "equal cases, equal keys");
     }
 }
